@@ -1,0 +1,204 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{7bab1a28-cc14-08f2-ef89-d2fadf550cf7}" description="Finite-segment tether with an end body (rigid links, lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="tether" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="false" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg/m">
+      <BaseUnit kg="1" m="-1"/>
+    </Unit>
+    <Unit name="kg/m3">
+      <BaseUnit kg="1" m="-3"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="m2">
+      <BaseUnit m="2"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="Atmosphere">
+      <Enumeration>
+        <Item name="constant" value="1" description="env.air_density everywhere"/>
+        <Item name="isa" value="2" description="ISA-1976 density at each node&apos;s altitude"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="InitMode">
+      <Enumeration>
+        <Item name="equilibrium" value="1" description="steady shape under the initial inputs"/>
+        <Item name="hanging" value="2" description="straight down, moving with the airship"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="life cycle and solver events"/>
+    <Category name="logStatusWarning" description="messages with status fmi2Warning"/>
+    <Category name="logStatusDiscard" description="messages with status fmi2Discard"/>
+    <Category name="logStatusError" description="messages with status fmi2Error"/>
+    <Category name="logStatusFatal" description="messages with status fmi2Fatal"/>
+    <Category name="logAll" description="all messages"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="600" tolerance="1e-6" stepSize="0.1"/>
+  <ModelVariables>
+    <ScalarVariable name="airship.x" valueReference="0" description="attachment point position, x" causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="airship.y" valueReference="1" description="attachment point position, y" causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="airship.z" valueReference="2" description="attachment point altitude above mean sea level" causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="airship.vx" valueReference="3" description="attachment point velocity, x" causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="airship.vy" valueReference="4" description="attachment point velocity, y" causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="airship.vz" valueReference="5" description="attachment point velocity, z" causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="airship.ax" valueReference="6" description="attachment point acceleration, x" causality="input" variability="continuous">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="airship.ay" valueReference="7" description="attachment point acceleration, y" causality="input" variability="continuous">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="airship.az" valueReference="8" description="attachment point acceleration, z" causality="input" variability="continuous">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wind.vx" valueReference="9" description="uniform wind (air velocity), x" causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wind.vy" valueReference="10" description="uniform wind (air velocity), y" causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wind.vz" valueReference="11" description="uniform wind (air velocity), z" causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="winch.rate" valueReference="12" description="payout speed, &gt; 0 pays out, &lt; 0 reels in" causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body.x" valueReference="13" description="end body position, x" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="body.y" valueReference="14" description="end body position, y" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="body.z" valueReference="15" description="end body altitude" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="body.vx" valueReference="16" description="end body velocity, x" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="body.vy" valueReference="17" description="end body velocity, y" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="body.vz" valueReference="18" description="end body velocity, z" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="top.fx" valueReference="19" description="force of the tether on the airship at the attachment, x" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="top.fy" valueReference="20" description="force of the tether on the airship at the attachment, y" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="top.fz" valueReference="21" description="force of the tether on the airship at the attachment, z" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="top.tension" valueReference="22" description="magnitude of the top force" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.length" valueReference="23" description="deployed (unstretched) length; its start value is the initial length" causality="output" variability="continuous" initial="exact">
+      <Real unit="m" min="0.001" max="1000000.0" start="550.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.min_tension" valueReference="24" description="smallest link tension; &lt; 0: the rigid model is pushing (slack)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.linear_density" valueReference="25" description="tether mass per unit length (0.03 kg per 5.5 m, the paper&apos;s)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/m" min="0.0" max="10000.0" start="0.005454545454545454"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.diameter" valueReference="26" description="aerodynamic diameter" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" max="10.0" start="0.003"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.cd_normal" valueReference="27" description="cross-flow drag coefficient" causality="parameter" variability="tunable" initial="exact">
+      <Real min="0.0" max="100.0" start="1.2"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.cd_tangential" valueReference="28" description="skin-friction coefficient" causality="parameter" variability="tunable" initial="exact">
+      <Real min="0.0" max="100.0" start="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="body.mass" valueReference="29" description="end body mass" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0.0" max="10000000.0" start="18.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body.cd_area" valueReference="30" description="end body drag coefficient times reference area" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="m2" min="0.0" max="10000.0" start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="env.gravity" valueReference="31" description="gravitational acceleration, along -z" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" min="0.0" max="1000.0" start="9.80665"/>
+    </ScalarVariable>
+    <ScalarVariable name="env.air_density" valueReference="32" description="air density when env.atmosphere = constant" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="kg/m3" min="0.0" max="10000.0" start="1.225"/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.tolerance" valueReference="33" description="relative accuracy target of the internal integration" causality="parameter" variability="fixed" initial="exact">
+      <Real min="1e-12" max="0.01" start="1e-6"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.segments" valueReference="34" description="segments of the initial length (nominal segment length = tether.length / tether.segments)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="100000" start="100"/>
+    </ScalarVariable>
+    <ScalarVariable name="env.atmosphere" valueReference="35" description="air density model" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Atmosphere" start="2"/>
+    </ScalarVariable>
+    <ScalarVariable name="init.mode" valueReference="36" description="initial shape" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="InitMode" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="model.planar" valueReference="37" description="restrict the tether to the x-z plane (the paper&apos;s model)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.evaluations" valueReference="38" description="right-hand-side evaluations since initialization (saturates at 2^31-1)" causality="local" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.length_error" valueReference="39" description="largest relative link-length error of the state (constraint drift)" causality="local" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="14" dependencies="1 2 3 4 5 6" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="15" dependencies="1 2 3 4 5 6" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="16" dependencies="1 2 3 4 5 6" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="17" dependencies="1 2 3 4 5 6" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="18" dependencies="1 2 3 4 5 6" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="19" dependencies="1 2 3 4 5 6" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="20" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="21" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="22" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="23" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="24" dependencies=""/>
+      <Unknown index="25" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+      <Unknown index="25"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

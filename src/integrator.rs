@@ -1,0 +1,325 @@
+//! Adaptive explicit Runge-Kutta integration (Dormand-Prince 5(4)) with a projection hook.
+//!
+//! The stepper takes as many internal steps as its error control needs between two
+//! communication points and lands exactly on the end time. After every accepted step the
+//! system may project the state (the chain puts its links back to their exact lengths), and the
+//! derivative is re-evaluated at the projected state, so projection never leaves a stale slope.
+//! The step size proposed at the end of one call is kept for the next.
+
+/// An ordinary differential equation y' = f(t, y) with an optional projection.
+pub trait System {
+    /// Number of state components.
+    fn dim(&self) -> usize;
+    /// Writes f(t, y) into `dy`.
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]);
+    /// Moves `y` onto the solution manifold after an accepted step (default: nothing).
+    fn project(&mut self, _t: f64, _y: &mut [f64]) {}
+    /// Absolute error scale of each component (the error allowed at tolerance 1).
+    fn scale(&self, y_scale: &mut [f64]);
+}
+
+/// Counters of the work done, for tests and benchmarks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Right-hand-side evaluations.
+    pub evaluations: u64,
+    /// Accepted steps.
+    pub accepted: u64,
+    /// Rejected steps.
+    pub rejected: u64,
+}
+
+/// Why an integration stopped before its end time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum IntegrationError {
+    /// The step size fell below what the time resolution allows.
+    StepTooSmall {
+        /// Time reached, s (the state holds the solution there).
+        time: f64,
+        /// Step size that failed, s.
+        step: f64,
+    },
+    /// The step budget of one call was used up.
+    TooManySteps {
+        /// Time reached, s.
+        time: f64,
+    },
+}
+
+impl IntegrationError {
+    /// The last time the state was valid, s.
+    pub fn time(&self) -> f64 {
+        match *self {
+            IntegrationError::StepTooSmall { time, .. } | IntegrationError::TooManySteps { time } => time,
+        }
+    }
+}
+
+impl std::fmt::Display for IntegrationError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            IntegrationError::StepTooSmall { time, step } => {
+                write!(f, "integration step fell to {step:e} s at t = {time} s")
+            }
+            IntegrationError::TooManySteps { time } => {
+                write!(f, "more than {MAX_STEPS} internal steps in one communication step, stopped at t = {time} s")
+            }
+        }
+    }
+}
+
+/// Internal steps allowed in one call before giving up (a guard against hangs).
+pub const MAX_STEPS: u64 = 5_000_000;
+
+// Dormand-Prince 5(4) coefficients (Hairer, Norsett & Wanner, Solving ODEs I, table 5.2).
+const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
+const A: [[f64; 6]; 7] = [
+    [0.0; 6],
+    [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
+    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
+    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+];
+/// Fifth-order weights minus fourth-order weights: the local error estimate.
+const E: [f64; 7] = [
+    71.0 / 57600.0,
+    0.0,
+    -71.0 / 16695.0,
+    71.0 / 1920.0,
+    -17253.0 / 339200.0,
+    22.0 / 525.0,
+    -1.0 / 40.0,
+];
+
+/// The Dormand-Prince stepper with its scratch space and step-size memory.
+#[derive(Clone, Debug, Default)]
+pub struct Dopri5 {
+    k: [Vec<f64>; 7],
+    stage: Vec<f64>,
+    scale: Vec<f64>,
+    /// Step size to try first in the next call, s (0: choose one).
+    pub next_step: f64,
+    /// Error ratio of the last accepted step (for the PI controller).
+    last_error: f64,
+    /// Work done so far.
+    pub stats: Stats,
+}
+
+impl Dopri5 {
+    /// A stepper with no history.
+    pub fn new() -> Self {
+        Dopri5 { last_error: 1e-4, ..Default::default() }
+    }
+
+    fn resize(&mut self, n: usize) {
+        for k in self.k.iter_mut() {
+            k.resize(n, 0.0);
+        }
+        self.stage.resize(n, 0.0);
+        self.scale.resize(n, 0.0);
+    }
+
+    /// Integrates `y` from `t0` to `t1` with local error control to relative `tol`.
+    ///
+    /// On error, `y` holds the solution at the time the error reports.
+    pub fn integrate<S: System>(
+        &mut self,
+        sys: &mut S,
+        t0: f64,
+        t1: f64,
+        y: &mut [f64],
+        tol: f64,
+    ) -> Result<(), IntegrationError> {
+        let n = sys.dim();
+        self.resize(n);
+        if t1 <= t0 {
+            return Ok(());
+        }
+        let mut t = t0;
+        sys.rhs(t, y, &mut self.k[0]);
+        self.stats.evaluations += 1;
+        let mut h = if self.next_step > 0.0 { self.next_step } else { self.initial_step(sys, t, y, tol, t1 - t0) };
+        let mut steps = 0u64;
+        let mut rejected_last = false;
+        loop {
+            if steps >= MAX_STEPS {
+                return Err(IntegrationError::TooManySteps { time: t });
+            }
+            steps += 1;
+            let remaining = t1 - t;
+            // Land exactly on t1; stretch by at most 1 % rather than leave a sliver.
+            let last = h >= remaining * 0.99;
+            let h_try = if last { remaining } else { h };
+            if h_try <= 16.0 * f64::EPSILON * t.abs().max(1.0) {
+                return Err(IntegrationError::StepTooSmall { time: t, step: h_try });
+            }
+            let err = self.attempt(sys, t, h_try, y, tol);
+            if err <= 1.0 {
+                // Accept: stage holds y5 at t + h_try.
+                t = if last { t1 } else { t + h_try };
+                y.copy_from_slice(&self.stage);
+                sys.project(t, y);
+                self.stats.accepted += 1;
+                // PI step control (Hairer & Wanner, beta = 0.04).
+                let e = err.max(1e-10);
+                let mut fac = 0.9 * e.powf(-0.2 + 0.75 * 0.04) * self.last_error.powf(0.04);
+                fac = fac.clamp(0.2, 5.0);
+                if rejected_last {
+                    fac = fac.min(1.0);
+                }
+                self.last_error = e;
+                rejected_last = false;
+                // Keep the unclipped step proposal for the next call.
+                h = h.max(h_try) * fac;
+                if last {
+                    self.next_step = h;
+                    return Ok(());
+                }
+                sys.rhs(t, y, &mut self.k[0]);
+                self.stats.evaluations += 1;
+            } else {
+                self.stats.rejected += 1;
+                rejected_last = true;
+                let fac = if err.is_finite() { (0.9 * err.powf(-0.2)).clamp(0.1, 0.9) } else { 0.1 };
+                h = h_try * fac;
+            }
+        }
+    }
+
+    /// One trial step from (t, y) of size h; leaves the fifth-order result in `stage` and
+    /// returns the error ratio (<= 1 accepts). Uses k[0] = f(t, y).
+    fn attempt<S: System>(&mut self, sys: &mut S, t: f64, h: f64, y: &[f64], tol: f64) -> f64 {
+        let n = y.len();
+        for s in 1..7 {
+            for i in 0..n {
+                let mut acc = 0.0;
+                for (j, a) in A[s][..s].iter().enumerate() {
+                    acc += a * self.k[j][i];
+                }
+                self.stage[i] = y[i] + h * acc;
+            }
+            let (before, after) = self.k.split_at_mut(s);
+            let _ = before;
+            sys.rhs(t + C[s] * h, &self.stage, &mut after[0]);
+            self.stats.evaluations += 1;
+        }
+        // stage holds y5 (the seventh stage's input is the fifth-order solution).
+        sys.scale(&mut self.scale);
+        let mut worst: f64 = 0.0;
+        for i in 0..n {
+            let mut e = 0.0;
+            for (j, ej) in E.iter().enumerate() {
+                e += ej * self.k[j][i];
+            }
+            let r = (h * e).abs() / (tol * self.scale[i]);
+            if r.is_nan() || !self.stage[i].is_finite() {
+                return f64::INFINITY;
+            }
+            worst = worst.max(r);
+        }
+        worst
+    }
+
+    /// Hairer's starting step: a step with an explicit Euler error estimate near the tolerance.
+    fn initial_step<S: System>(&mut self, sys: &mut S, t: f64, y: &[f64], tol: f64, span: f64) -> f64 {
+        let n = y.len();
+        sys.scale(&mut self.scale);
+        let (mut d0, mut d1): (f64, f64) = (0.0, 0.0);
+        for i in 0..n {
+            d0 = d0.max((y[i] / self.scale[i]).abs());
+            d1 = d1.max((self.k[0][i] / self.scale[i]).abs());
+        }
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+        let h0 = h0.min(span);
+        for i in 0..n {
+            self.stage[i] = y[i] + h0 * self.k[0][i];
+        }
+        let (first, rest) = self.k.split_at_mut(1);
+        sys.rhs(t + h0, &self.stage, &mut rest[0]);
+        self.stats.evaluations += 1;
+        let mut d2: f64 = 0.0;
+        for i in 0..n {
+            d2 = d2.max(((rest[0][i] - first[0][i]) / self.scale[i]).abs() / h0);
+        }
+        let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (tol / d1.max(d2)).powf(0.2) * 0.1 };
+        (100.0 * h0).min(h1).min(span)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// y' = -y and the harmonic oscillator, against their exact solutions.
+    struct Oscillator;
+    impl System for Oscillator {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+            dy[0] = y[1];
+            dy[1] = -y[0];
+        }
+        fn scale(&self, s: &mut [f64]) {
+            s.iter_mut().for_each(|x| *x = 1.0);
+        }
+    }
+
+    #[test]
+    fn oscillator_error_follows_tolerance() {
+        for tol in [1e-6, 1e-9, 1e-12] {
+            let mut y = [1.0, 0.0];
+            let mut st = Dopri5::new();
+            for k in 0..100 {
+                st.integrate(&mut Oscillator, k as f64 * 0.1, (k + 1) as f64 * 0.1, &mut y, tol).unwrap();
+            }
+            let err = ((y[0] - 10f64.cos()).powi(2) + (y[1] + 10f64.sin()).powi(2)).sqrt();
+            // Local error per unit step <= tol; over ten time units the global error stays
+            // within a small multiple of tol * t.
+            assert!(err < 20.0 * tol * 10.0, "tol {tol}: error {err}");
+            assert!(err > 0.0);
+        }
+    }
+
+    /// Counts: one evaluation at the start of a call, six per attempted step, one after each
+    /// accepted step that is not the last (Dormand-Prince without first-same-as-last reuse,
+    /// because the projection may move the state).
+    #[test]
+    fn evaluation_count_is_exact() {
+        let mut y = [1.0, 0.0];
+        let mut st = Dopri5::new();
+        st.next_step = 0.25;
+        st.integrate(&mut Oscillator, 0.0, 1.0, &mut y, 1e-3).unwrap();
+        let s = st.stats;
+        assert_eq!(s.evaluations, 1 + 6 * (s.accepted + s.rejected) + (s.accepted - 1));
+    }
+
+    #[test]
+    fn lands_exactly_on_end_time() {
+        /// y' = 1, remembering the time of the last accepted step.
+        struct Clock(f64);
+        impl System for Clock {
+            fn dim(&self) -> usize {
+                1
+            }
+            fn rhs(&mut self, _t: f64, _y: &[f64], dy: &mut [f64]) {
+                dy[0] = 1.0;
+            }
+            fn project(&mut self, t: f64, _y: &mut [f64]) {
+                self.0 = t;
+            }
+            fn scale(&self, s: &mut [f64]) {
+                s[0] = 1.0;
+            }
+        }
+        let mut y = [0.0];
+        let mut st = Dopri5::new();
+        st.next_step = 0.07;
+        let mut clock = Clock(0.0);
+        st.integrate(&mut clock, 0.0, 0.3, &mut y, 1e-6).unwrap();
+        assert_eq!(clock.0, 0.3);
+        assert!((y[0] - 0.3).abs() < 1e-15);
+    }
+}

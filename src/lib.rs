@@ -1,0 +1,23 @@
+//! Tether: a finite-segment tether-dynamics model (an open chain of rigid links with lumped
+//! masses and an end body, loaded by gravity and air drag), shipped as an FMI 2.0
+//! Co-Simulation FMU.
+//!
+//! Layout, one job per module:
+//! - [`physics`]: the model itself, no FMI types;
+//! - [`integrator`]: adaptive Runge-Kutta with projection;
+//! - [`params`], [`simulation`]: one simulation with its parameters, inputs and outputs;
+//! - [`variables`]: the variable table, the single source of truth for value references;
+//! - [`model_description`]: modelDescription.xml generated from that table;
+//! - [`fmi`]: the C boundary (the only module with unsafe code).
+#![deny(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod integrator;
+pub mod params;
+pub mod physics;
+pub mod simulation;
+pub mod variables;
+pub mod model_description;
+#[allow(unsafe_code)]
+pub mod fmi;

@@ -1,0 +1,302 @@
+//! modelDescription.xml, generated from the variable table.
+//!
+//! The GUID is a hash of the generated text (with a placeholder where the GUID goes), so any
+//! change to the interface changes the GUID, and the binary, which computes the same hash at
+//! fmi2Instantiate, refuses a description that does not belong to it.
+
+use quick_xml::Writer;
+use std::io;
+
+use crate::variables::{Causality, ENUM_TYPES, Initial, Type, VARIABLES, Variability, Variable, start_value};
+
+/// `modelIdentifier`: the shared library's base name.
+pub const MODEL_IDENTIFIER: &str = "tether";
+/// `modelName`.
+pub const MODEL_NAME: &str = "Tether";
+
+/// Co-simulation capability flags, as declared in the XML and honoured by the binary.
+pub mod capabilities {
+    /// Any positive communication step is accepted.
+    pub const VARIABLE_STEP_SIZE: bool = true;
+    /// fmi2GetFMUstate / fmi2SetFMUstate / fmi2FreeFMUstate work.
+    pub const GET_SET_STATE: bool = true;
+    /// FMU states can be serialized (not yet).
+    pub const SERIALIZE_STATE: bool = false;
+    /// fmi2SetRealInputDerivatives is used (not yet).
+    pub const INTERPOLATE_INPUTS: bool = false;
+    /// Highest order for fmi2GetRealOutputDerivatives (none yet).
+    pub const MAX_OUTPUT_DERIVATIVE_ORDER: u32 = 0;
+    /// fmi2GetDirectionalDerivative works (not yet).
+    pub const DIRECTIONAL_DERIVATIVE: bool = false;
+}
+
+/// The log categories the FMU understands, with descriptions.
+pub const LOG_CATEGORIES: &[(&str, &str)] = &[
+    ("logEvents", "life cycle and solver events"),
+    ("logStatusWarning", "messages with status fmi2Warning"),
+    ("logStatusDiscard", "messages with status fmi2Discard"),
+    ("logStatusError", "messages with status fmi2Error"),
+    ("logStatusFatal", "messages with status fmi2Fatal"),
+    ("logAll", "all messages"),
+];
+
+/// Default experiment: the paper's hover scene.
+pub const DEFAULT_STOP_TIME: f64 = 600.0;
+/// Default communication step, s.
+pub const DEFAULT_STEP_SIZE: f64 = 0.1;
+
+/// Units used by the table, with their SI base-unit exponents (kg, m, s).
+const UNITS: &[(&str, i32, i32, i32)] = &[
+    ("kg", 1, 0, 0),
+    ("kg/m", 1, -1, 0),
+    ("kg/m3", 1, -3, 0),
+    ("m", 0, 1, 0),
+    ("m/s", 0, 1, -1),
+    ("m/s2", 0, 1, -2),
+    ("m2", 0, 2, 0),
+    ("N", 1, 1, -2),
+];
+
+const GUID_PLACEHOLDER: &str = "{00000000-0000-0000-0000-000000000000}";
+
+fn b(x: bool) -> &'static str {
+    if x { "true" } else { "false" }
+}
+
+fn causality(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Local => "local",
+    }
+}
+
+fn variability(v: Variability) -> &'static str {
+    match v {
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+fn write_variable(w: &mut Writer<Vec<u8>>, v: &Variable) -> io::Result<()> {
+    let vr = (v.vr as u32).to_string();
+    let mut el = w
+        .create_element("ScalarVariable")
+        .with_attribute(("name", v.name))
+        .with_attribute(("valueReference", vr.as_str()))
+        .with_attribute(("description", v.description))
+        .with_attribute(("causality", causality(v.causality)))
+        .with_attribute(("variability", variability(v.variability)));
+    if let Some(i) = v.initial {
+        el = el.with_attribute(("initial", if i == Initial::Exact { "exact" } else { "calculated" }));
+    }
+    el.write_inner_content(|w| {
+        let (tag, declared) = match v.ty {
+            Type::Real => ("Real", None),
+            Type::Integer => ("Integer", None),
+            Type::Boolean => ("Boolean", None),
+            Type::Enumeration(e) => ("Enumeration", Some(e.name)),
+        };
+        let mut t = w.create_element(tag);
+        if let Some(d) = declared {
+            t = t.with_attribute(("declaredType", d));
+        }
+        if let Some(u) = v.unit {
+            t = t.with_attribute(("unit", u));
+        }
+        let (min, max) = (v.min.map(|x| fmt_number(v.ty, x)), v.max.map(|x| fmt_number(v.ty, x)));
+        if let Some(m) = &min {
+            t = t.with_attribute(("min", m.as_str()));
+        }
+        if let Some(m) = &max {
+            t = t.with_attribute(("max", m.as_str()));
+        }
+        let start = start_value(v.vr);
+        if let Some(s) = &start {
+            t = t.with_attribute(("start", s.as_str()));
+        }
+        t.write_empty()?;
+        Ok(())
+    })?;
+    Ok(())
+}
+
+fn fmt_number(ty: Type, x: f64) -> String {
+    match ty {
+        Type::Real => crate::variables::format_real(x),
+        _ => format!("{}", x as i64),
+    }
+}
+
+fn write_unknowns(w: &mut Writer<Vec<u8>>, list: &[&Variable], with_deps: bool) -> io::Result<()> {
+    for v in list {
+        let index = (v.vr as usize + 1).to_string();
+        let mut el = w.create_element("Unknown").with_attribute(("index", index.as_str()));
+        let deps: Vec<String> = v.depends_on.iter().map(|d| (*d as usize + 1).to_string()).collect();
+        let kinds: Vec<&str> = v.depends_on.iter().map(|_| "dependent").collect();
+        let (deps, kinds) = (deps.join(" "), kinds.join(" "));
+        if with_deps {
+            el = el.with_attribute(("dependencies", deps.as_str()));
+            if !v.depends_on.is_empty() {
+                el = el.with_attribute(("dependenciesKind", kinds.as_str()));
+            }
+        }
+        el.write_empty()?;
+    }
+    Ok(())
+}
+
+fn generate(guid: &str) -> io::Result<String> {
+    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+    w.write_event(quick_xml::events::Event::Decl(quick_xml::events::BytesDecl::new("1.0", Some("UTF-8"), None)))?;
+    let version = concat!("tether ", env!("CARGO_PKG_VERSION"));
+    let description = "Finite-segment tether with an end body (rigid links, lumped masses, gravity and air drag), \
+                       attached to a moving airship";
+    w.create_element("fmiModelDescription")
+        .with_attribute(("fmiVersion", "2.0"))
+        .with_attribute(("modelName", MODEL_NAME))
+        .with_attribute(("guid", guid))
+        .with_attribute(("description", description))
+        .with_attribute(("generationTool", version))
+        .with_attribute(("variableNamingConvention", "structured"))
+        .with_attribute(("numberOfEventIndicators", "0"))
+        .write_inner_content(|w| {
+            let order = capabilities::MAX_OUTPUT_DERIVATIVE_ORDER.to_string();
+            w.create_element("CoSimulation")
+                .with_attribute(("modelIdentifier", MODEL_IDENTIFIER))
+                .with_attribute(("needsExecutionTool", "false"))
+                .with_attribute(("canHandleVariableCommunicationStepSize", b(capabilities::VARIABLE_STEP_SIZE)))
+                .with_attribute(("canInterpolateInputs", b(capabilities::INTERPOLATE_INPUTS)))
+                .with_attribute(("maxOutputDerivativeOrder", order.as_str()))
+                .with_attribute(("canRunAsynchronuously", "false"))
+                .with_attribute(("canBeInstantiatedOnlyOncePerProcess", "false"))
+                .with_attribute(("canNotUseMemoryManagementFunctions", "true"))
+                .with_attribute(("canGetAndSetFMUstate", b(capabilities::GET_SET_STATE)))
+                .with_attribute(("canSerializeFMUstate", b(capabilities::SERIALIZE_STATE)))
+                .with_attribute(("providesDirectionalDerivative", b(capabilities::DIRECTIONAL_DERIVATIVE)))
+                .write_empty()?;
+            w.create_element("UnitDefinitions").write_inner_content(|w| {
+                for (name, kg, m, s) in UNITS {
+                    let exps = [("kg", kg.to_string()), ("m", m.to_string()), ("s", s.to_string())];
+                    w.create_element("Unit").with_attribute(("name", *name)).write_inner_content(|w| {
+                        let mut base = w.create_element("BaseUnit");
+                        for (attr, val) in &exps {
+                            if val != "0" {
+                                base = base.with_attribute((*attr, val.as_str()));
+                            }
+                        }
+                        base.write_empty().map(|_| ())
+                    })?;
+                }
+                Ok(())
+            })?;
+            w.create_element("TypeDefinitions").write_inner_content(|w| {
+                for e in ENUM_TYPES {
+                    w.create_element("SimpleType").with_attribute(("name", e.name)).write_inner_content(|w| {
+                        w.create_element("Enumeration").write_inner_content(|w| {
+                            for (name, value, description) in e.items {
+                                let value = value.to_string();
+                                w.create_element("Item")
+                                    .with_attribute(("name", *name))
+                                    .with_attribute(("value", value.as_str()))
+                                    .with_attribute(("description", *description))
+                                    .write_empty()?;
+                            }
+                            Ok(())
+                        })?;
+                        Ok(())
+                    })?;
+                }
+                Ok(())
+            })?;
+            w.create_element("LogCategories").write_inner_content(|w| {
+                for (name, description) in LOG_CATEGORIES {
+                    w.create_element("Category")
+                        .with_attribute(("name", *name))
+                        .with_attribute(("description", *description))
+                        .write_empty()?;
+                }
+                Ok(())
+            })?;
+            let (stop, step) = (DEFAULT_STOP_TIME.to_string(), DEFAULT_STEP_SIZE.to_string());
+            let tol = crate::variables::format_real(crate::params::Parameters::default().tolerance);
+            w.create_element("DefaultExperiment")
+                .with_attribute(("startTime", "0"))
+                .with_attribute(("stopTime", stop.as_str()))
+                .with_attribute(("tolerance", tol.as_str()))
+                .with_attribute(("stepSize", step.as_str()))
+                .write_empty()?;
+            w.create_element("ModelVariables").write_inner_content(|w| {
+                for v in VARIABLES {
+                    write_variable(w, v)?;
+                }
+                Ok(())
+            })?;
+            w.create_element("ModelStructure").write_inner_content(|w| {
+                let outputs: Vec<&Variable> = VARIABLES.iter().filter(|v| v.causality == Causality::Output).collect();
+                w.create_element("Outputs").write_inner_content(|w| write_unknowns(w, &outputs, true))?;
+                let initial: Vec<&Variable> =
+                    outputs.iter().copied().filter(|v| v.initial == Some(Initial::Calculated)).collect();
+                w.create_element("InitialUnknowns").write_inner_content(|w| write_unknowns(w, &initial, false))?;
+                Ok(())
+            })?;
+            Ok(())
+        })?;
+    let mut text = String::from_utf8(w.into_inner()).expect("the writer only writes UTF-8");
+    text.push('\n');
+    Ok(text)
+}
+
+/// FNV-1a, 64 bit, with a seed, so two runs give the 128 bits of the GUID.
+fn fnv1a(seed: u64, bytes: &[u8]) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325u64 ^ seed;
+    for &byte in bytes {
+        h ^= byte as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// The GUID of this build's interface.
+pub fn guid() -> String {
+    let text = generate(GUID_PLACEHOLDER).expect("writing to memory cannot fail");
+    let (a, b) = (fnv1a(0, text.as_bytes()), fnv1a(0x9e37_79b9_7f4a_7c15, text.as_bytes()));
+    format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        a >> 32,
+        (a >> 16) & 0xffff,
+        a & 0xffff,
+        b >> 48,
+        b & 0xffff_ffff_ffff
+    )
+}
+
+/// The complete modelDescription.xml.
+pub fn model_description() -> String {
+    generate(&guid()).expect("writing to memory cannot fail")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The checked-in copy is what the code generates (run `build/package` to refresh it).
+    #[test]
+    fn checked_in_model_description_is_current() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/modelDescription/modelDescription.xml");
+        let on_disk = std::fs::read_to_string(path).unwrap_or_default();
+        assert!(
+            on_disk == model_description(),
+            "modelDescription/modelDescription.xml is stale: run `cargo run --bin package` (build/package)"
+        );
+    }
+
+    #[test]
+    fn guid_is_stable_and_embedded() {
+        assert_eq!(guid(), guid());
+        assert!(model_description().contains(&guid()));
+    }
+}

@@ -1,0 +1,122 @@
+//! Parameters of the FMU, with their defaults (the seed paper's scene) and valid ranges.
+
+use crate::error::ModelError;
+use crate::physics::atmosphere::Atmosphere;
+use crate::physics::chain::ChainProperties;
+
+/// How the air density is modelled (`env.atmosphere`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AtmosphereKind {
+    /// `env.air_density` everywhere.
+    Constant = 1,
+    /// ISA-1976 at each node's altitude.
+    Isa = 2,
+}
+
+/// How the chain starts (`init.mode`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InitMode {
+    /// The steady shape under the initial inputs.
+    Equilibrium = 1,
+    /// Straight down, moving with the airship.
+    Hanging = 2,
+}
+
+/// Largest accepted segment count: beyond it one evaluation's memory and time make no sense
+/// for a co-simulation unit (2000 segments already resolve a 550 m tether to 0.3 m).
+pub const MAX_SEGMENTS: i32 = 100_000;
+
+/// All parameters, named as in the interface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Parameters {
+    /// `tether.segments`: segments of the initial length.
+    pub segments: i32,
+    /// `tether.length`: initial deployed length, m.
+    pub length: f64,
+    /// `tether.linear_density`: kg/m (the paper's 0.03 kg per 5.5 m).
+    pub linear_density: f64,
+    /// `tether.diameter`: aerodynamic diameter, m.
+    pub diameter: f64,
+    /// `tether.cd_normal`: cross-flow drag coefficient.
+    pub cd_normal: f64,
+    /// `tether.cd_tangential`: skin-friction coefficient.
+    pub cd_tangential: f64,
+    /// `body.mass`: end body mass, kg.
+    pub body_mass: f64,
+    /// `body.cd_area`: drag coefficient times area, m^2.
+    pub body_cd_area: f64,
+    /// `env.gravity`: m/s^2.
+    pub gravity: f64,
+    /// `env.atmosphere`.
+    pub atmosphere: AtmosphereKind,
+    /// `env.air_density`: kg/m^3, used with the constant atmosphere.
+    pub air_density: f64,
+    /// `model.planar`: restrict the motion to the x-z plane.
+    pub planar: bool,
+    /// `init.mode`.
+    pub init_mode: InitMode,
+    /// `solver.tolerance`: relative accuracy target of the internal integration.
+    pub tolerance: f64,
+}
+
+impl Default for Parameters {
+    fn default() -> Self {
+        Parameters {
+            segments: 100,
+            length: 550.0,
+            linear_density: 0.03 / 5.5,
+            diameter: 0.003,
+            cd_normal: 1.2,
+            cd_tangential: 0.01,
+            body_mass: 18.0,
+            body_cd_area: 0.05,
+            gravity: 9.80665,
+            atmosphere: AtmosphereKind::Isa,
+            air_density: 1.225,
+            planar: false,
+            init_mode: InitMode::Equilibrium,
+            tolerance: 1e-6,
+        }
+    }
+}
+
+impl Parameters {
+    /// Checks the combinations that single-value ranges cannot.
+    pub fn check_consistency(&self) -> Result<(), ModelError> {
+        if self.segments > 1 && self.linear_density <= 0.0 {
+            return Err(ModelError::InconsistentParameters(format!(
+                "tether.linear_density = {} with tether.segments = {}: inner nodes would be massless; \
+                 use tether.linear_density > 0 or tether.segments = 1",
+                self.linear_density, self.segments
+            )));
+        }
+        if self.body_mass <= 0.0 && self.linear_density <= 0.0 {
+            return Err(ModelError::InconsistentParameters(
+                "body.mass and tether.linear_density are both 0: the chain has no mass".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The physical constants for the chain.
+    pub fn chain_properties(&self) -> ChainProperties {
+        ChainProperties {
+            linear_density: self.linear_density,
+            diameter: self.diameter,
+            cd_normal: self.cd_normal,
+            cd_tangential: self.cd_tangential,
+            body_mass: self.body_mass,
+            body_cd_area: self.body_cd_area,
+            gravity: self.gravity,
+            atmosphere: self.atmosphere_model(),
+        }
+    }
+
+    /// The density model selected by `env.atmosphere` and `env.air_density`.
+    pub fn atmosphere_model(&self) -> Atmosphere {
+        match self.atmosphere {
+            AtmosphereKind::Constant => Atmosphere::Constant(self.air_density),
+            AtmosphereKind::Isa => Atmosphere::Isa,
+        }
+    }
+}

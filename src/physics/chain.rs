@@ -1,0 +1,410 @@
+//! The finite-segment chain in maximal coordinates: node positions and velocities, with the
+//! rigid links enforced by their tensions (an O(n) tridiagonal solve per evaluation).
+//!
+//! `D` is the dimension of the motion: 3 for the spatial model, 2 for the planar one (the
+//! paper's x-z plane; component 0 is x, component 1 is z). The last component is always the
+//! altitude, so gravity acts along -e_{D-1}. Maximal coordinates have no coordinate
+//! singularity: a chain hanging straight down is an ordinary state.
+
+use nalgebra::SVector;
+
+use super::atmosphere::Atmosphere;
+use super::links::LinkSolver;
+
+/// A vector in the model's space (m, m/s, m/s^2 or N, as named where used).
+pub type Vector<const D: usize> = SVector<f64, D>;
+
+/// Physical constants of tether, body and environment that the dynamics need.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChainProperties {
+    /// Tether mass per unit length, kg/m.
+    pub linear_density: f64,
+    /// Aerodynamic diameter of the tether, m.
+    pub diameter: f64,
+    /// Cross-flow drag coefficient of the tether, dimensionless.
+    pub cd_normal: f64,
+    /// Skin-friction (tangential) drag coefficient of the tether, dimensionless.
+    pub cd_tangential: f64,
+    /// End body mass, kg.
+    pub body_mass: f64,
+    /// End body drag coefficient times reference area, m^2.
+    pub body_cd_area: f64,
+    /// Gravitational acceleration, m/s^2 (acts along -z).
+    pub gravity: f64,
+    /// Air density model.
+    pub atmosphere: Atmosphere,
+}
+
+impl ChainProperties {
+    /// True when every drag coefficient is zero: the drag loop is skipped entirely.
+    pub fn drag_free(&self) -> bool {
+        self.cd_normal == 0.0 && self.cd_tangential == 0.0 && self.body_cd_area == 0.0
+    }
+}
+
+/// Prescribed motion of the attachment point (node 0) at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Attachment<const D: usize> {
+    /// Position, m.
+    pub position: Vector<D>,
+    /// Velocity, m/s.
+    pub velocity: Vector<D>,
+    /// Acceleration, m/s^2.
+    pub acceleration: Vector<D>,
+}
+
+impl<const D: usize> Attachment<D> {
+    /// The attachment at rest at `position`.
+    pub fn at_rest(position: Vector<D>) -> Self {
+        Attachment { position, velocity: Vector::zeros(), acceleration: Vector::zeros() }
+    }
+
+    /// The attachment `tau` seconds later under constant acceleration.
+    pub fn advanced(&self, tau: f64) -> Self {
+        Attachment {
+            position: self.position + self.velocity * tau + self.acceleration * (0.5 * tau * tau),
+            velocity: self.velocity + self.acceleration * tau,
+            acceleration: self.acceleration,
+        }
+    }
+}
+
+/// The chain's mesh and masses with the scratch space of one evaluation.
+///
+/// The state (node positions and velocities of nodes 1..=n, m and m/s) lives outside, as flat
+/// slices of `D * n` numbers each, so that integrators can treat it as a plain vector.
+#[derive(Clone, Debug)]
+pub struct Chain<const D: usize> {
+    props: ChainProperties,
+    /// Link lengths l_k, m (index k-1 for link k).
+    lengths: Vec<f64>,
+    /// Rate of change of the first link's length, m/s (the payout rate).
+    top_rate: f64,
+    /// Node masses m_0..m_n, kg (m_0 rides with the attachment).
+    mass: Vec<f64>,
+    /// Inverse node masses, 1/kg; entry 0 is 0 because node 0 is prescribed.
+    inv_mass: Vec<f64>,
+    ws: Workspace<D>,
+}
+
+/// Results and scratch space of the last evaluation.
+#[derive(Clone, Debug)]
+struct Workspace<const D: usize> {
+    /// Unit link vectors e_k, from node k-1 to node k.
+    e: Vec<Vector<D>>,
+    /// External force on each node 0..=n (gravity and air loads), N.
+    force: Vec<Vector<D>>,
+    /// Air density at each node 0..=n, kg/m^3.
+    rho: Vec<f64>,
+    /// Link tensions T_1..T_n, N (negative: the rigid link pushes).
+    tension: Vec<f64>,
+    solver: LinkSolver,
+}
+
+impl<const D: usize> Workspace<D> {
+    fn new(n: usize) -> Self {
+        Workspace {
+            e: vec![Vector::zeros(); n],
+            force: vec![Vector::zeros(); n + 1],
+            rho: vec![0.0; n + 1],
+            tension: vec![0.0; n],
+            solver: LinkSolver::new(n),
+        }
+    }
+}
+
+/// Reads node `i` (0-based over nodes 1..=n) from a flat state slice.
+#[inline]
+pub fn node<const D: usize>(flat: &[f64], i: usize) -> Vector<D> {
+    Vector::<D>::from_column_slice(&flat[D * i..D * i + D])
+}
+
+#[inline]
+fn put<const D: usize>(flat: &mut [f64], i: usize, v: &Vector<D>) {
+    flat[D * i..D * i + D].copy_from_slice(v.as_slice());
+}
+
+/// The unit vector along +z (up) in the model's space.
+pub fn up<const D: usize>() -> Vector<D> {
+    let mut u = Vector::<D>::zeros();
+    u[D - 1] = 1.0;
+    u
+}
+
+impl<const D: usize> Chain<D> {
+    /// A chain of links with the given lengths (m), hanging from node 0.
+    ///
+    /// Node masses follow the half-half rule: half of each link's mass to each end node, with
+    /// the body mass added to the last node.
+    pub fn new(props: ChainProperties, lengths: Vec<f64>) -> Self {
+        let n = lengths.len();
+        let mut chain = Chain {
+            props,
+            lengths,
+            top_rate: 0.0,
+            mass: vec![0.0; n + 1],
+            inv_mass: vec![0.0; n + 1],
+            ws: Workspace::new(n),
+        };
+        chain.update_masses();
+        chain
+    }
+
+    fn update_masses(&mut self) {
+        let n = self.lengths.len();
+        self.mass.iter_mut().for_each(|m| *m = 0.0);
+        for (k, l) in self.lengths.iter().enumerate() {
+            let half = 0.5 * self.props.linear_density * l;
+            self.mass[k] += half;
+            self.mass[k + 1] += half;
+        }
+        self.mass[n] += self.props.body_mass;
+        self.inv_mass[0] = 0.0;
+        for i in 1..=n {
+            self.inv_mass[i] = 1.0 / self.mass[i];
+        }
+    }
+
+    /// Number of links n.
+    pub fn links(&self) -> usize {
+        self.lengths.len()
+    }
+
+    /// Link lengths, m.
+    pub fn lengths(&self) -> &[f64] {
+        &self.lengths
+    }
+
+    /// Node masses m_0..m_n, kg.
+    pub fn masses(&self) -> &[f64] {
+        &self.mass
+    }
+
+    /// The physical constants in use.
+    pub fn properties(&self) -> &ChainProperties {
+        &self.props
+    }
+
+    /// Changes the tunable constants (drag coefficients, constant density); masses stay.
+    pub fn set_tunables(&mut self, cd_normal: f64, cd_tangential: f64, body_cd_area: f64, atmosphere: Atmosphere) {
+        self.props.cd_normal = cd_normal;
+        self.props.cd_tangential = cd_tangential;
+        self.props.body_cd_area = body_cd_area;
+        self.props.atmosphere = atmosphere;
+    }
+
+    /// Gravity vector, m/s^2.
+    pub fn gravity(&self) -> Vector<D> {
+        up::<D>() * (-self.props.gravity)
+    }
+
+    /// Deployed length, m.
+    pub fn total_length(&self) -> f64 {
+        self.lengths.iter().sum()
+    }
+
+    /// Link tensions of the last evaluation, N.
+    pub fn tensions(&self) -> &[f64] {
+        &self.ws.tension
+    }
+
+    /// External forces (gravity and air loads) on nodes 0..=n of the last evaluation, N.
+    pub fn forces(&self) -> &[Vector<D>] {
+        &self.ws.force
+    }
+
+    /// The force the tether exerts on the attachment, from the last evaluation, N.
+    ///
+    /// Momentum balance over node 0: T_1 e_1 plus node 0's own external force less its
+    /// inertia m_0 a_0 (node 0 rides with the attachment).
+    pub fn top_force(&self, att: &Attachment<D>) -> Vector<D> {
+        self.ws.e[0] * self.ws.tension[0] + self.ws.force[0] - att.acceleration * self.mass[0]
+    }
+
+    /// Computes the external node forces for the given state into the workspace.
+    fn compute_forces(&mut self, att: &Attachment<D>, wind: &Vector<D>, pos: &[f64], vel: &[f64]) {
+        let n = self.links();
+        let g = self.gravity();
+        for i in 0..=n {
+            self.ws.force[i] = g * self.mass[i];
+        }
+        if self.props.drag_free() {
+            return;
+        }
+        let p = &self.props;
+        if p.atmosphere.is_uniform() {
+            let rho = p.atmosphere.density(0.0);
+            self.ws.rho.iter_mut().for_each(|r| *r = rho);
+        } else {
+            self.ws.rho[0] = p.atmosphere.density(att.position[D - 1]);
+            for i in 1..=n {
+                self.ws.rho[i] = p.atmosphere.density(pos[D * (i - 1) + D - 1]);
+            }
+        }
+        let kn = 0.5 * p.cd_normal * p.diameter;
+        let kt = 0.5 * p.cd_tangential * std::f64::consts::PI * p.diameter;
+        let mut v_prev = att.velocity;
+        for k in 0..n {
+            let v_next = node::<D>(vel, k);
+            if kn != 0.0 || kt != 0.0 {
+                let e = self.ws.e[k];
+                let rho = 0.5 * (self.ws.rho[k] + self.ws.rho[k + 1]);
+                let v_rel = wind - (v_prev + v_next) * 0.5;
+                let vt_s = v_rel.dot(&e);
+                let v_n = v_rel - e * vt_s;
+                let f = (v_n * (kn * v_n.norm()) + e * (kt * vt_s.abs() * vt_s)) * (rho * self.lengths[k]);
+                self.ws.force[k] += f * 0.5;
+                self.ws.force[k + 1] += f * 0.5;
+            }
+            v_prev = v_next;
+        }
+        if p.body_cd_area != 0.0 {
+            let v_rel = wind - v_prev;
+            self.ws.force[n] += v_rel * (0.5 * self.ws.rho[n] * p.body_cd_area * v_rel.norm());
+        }
+    }
+
+    fn compute_directions(&mut self, att: &Attachment<D>, pos: &[f64]) {
+        let mut prev = att.position;
+        for k in 0..self.links() {
+            let r = node::<D>(pos, k);
+            self.ws.e[k] = (r - prev).normalize();
+            prev = r;
+        }
+    }
+
+    /// Evaluates the dynamics: node accelerations (m/s^2) into `acc` (flat, `D * n`), and the
+    /// link tensions and node forces into the workspace.
+    ///
+    /// The tensions solve one tridiagonal row per link, from the twice-differentiated length
+    /// constraint e_k . (a_k - a_{k-1}) = (l'_k^2 + l_k l''_k - |v_k - v_{k-1}|^2) / l_k.
+    pub fn evaluate(&mut self, att: &Attachment<D>, wind: &Vector<D>, pos: &[f64], vel: &[f64], acc: &mut [f64]) {
+        let n = self.links();
+        self.compute_directions(att, pos);
+        self.compute_forces(att, wind, pos, vel);
+        // Free accelerations (without link forces) go into `acc`; rhs into `tension`.
+        let mut a_prev = att.acceleration;
+        let mut v_prev = att.velocity;
+        for k in 0..n {
+            let a_free = self.ws.force[k + 1] * self.inv_mass[k + 1];
+            let v = node::<D>(vel, k);
+            let dv = v - v_prev;
+            let rate = if k == 0 { self.top_rate } else { 0.0 };
+            let c = (rate * rate - dv.norm_squared()) / self.lengths[k];
+            self.ws.tension[k] = c - self.ws.e[k].dot(&(a_free - a_prev));
+            put(acc, k, &a_free);
+            a_prev = a_free;
+            v_prev = v;
+        }
+        let Workspace { e, tension, solver, .. } = &mut self.ws;
+        solver.solve(e, &self.inv_mass, tension);
+        // tension holds lambda = -T; apply the link forces and flip the sign.
+        for k in 0..n {
+            let mut f = -e[k] * tension[k];
+            if k + 1 < n {
+                f += e[k + 1] * tension[k + 1];
+            }
+            let a = node::<D>(acc, k) - f * self.inv_mass[k + 1];
+            put(acc, k, &a);
+        }
+        // a_i = a_free_i + w_i (lambda_i e_i - lambda_{i+1} e_{i+1}); lambda = -T.
+        for t in tension.iter_mut() {
+            *t = -*t;
+        }
+    }
+
+    /// Smallest link tension of the last evaluation, N.
+    pub fn min_tension(&self) -> f64 {
+        self.ws.tension.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+
+    /// Moves positions and velocities onto the constraint manifold with the smallest
+    /// mass-weighted change (Newton on the link lengths, then one linear velocity projection).
+    ///
+    /// This is the physical response of a rigid chain to an impulsive change of the
+    /// attachment's motion, and it removes integration drift of the link lengths. Returns the
+    /// largest relative length error found before the correction.
+    pub fn project(&mut self, att: &Attachment<D>, pos: &mut [f64], vel: &mut [f64]) -> f64 {
+        let n = self.links();
+        let mut first_error = 0.0;
+        for iter in 0..8 {
+            let mut prev = att.position;
+            let mut worst: f64 = 0.0;
+            for k in 0..n {
+                let r = node::<D>(pos, k);
+                let d = r - prev;
+                let l = self.lengths[k];
+                let g = 0.5 * (d.norm_squared() - l * l);
+                worst = worst.max((g / (l * l)).abs());
+                self.ws.e[k] = d;
+                self.ws.tension[k] = -g;
+                prev = r;
+            }
+            if iter == 0 {
+                first_error = 2.0 * worst;
+            }
+            if worst <= 1e-15 {
+                break;
+            }
+            self.apply_correction(pos);
+        }
+        // Velocities: d_k . (v_k - v_{k-1}) = l_k l'_k.
+        let mut prev_p = att.position;
+        let mut prev_v = att.velocity;
+        for k in 0..n {
+            let r = node::<D>(pos, k);
+            let v = node::<D>(vel, k);
+            let d = r - prev_p;
+            let rate = if k == 0 { self.top_rate } else { 0.0 };
+            self.ws.e[k] = d;
+            self.ws.tension[k] = self.lengths[k] * rate - d.dot(&(v - prev_v));
+            prev_p = r;
+            prev_v = v;
+        }
+        self.apply_correction(vel);
+        first_error
+    }
+
+    /// Solves the link system for the multipliers in `ws.tension` with directions `ws.e`, and
+    /// adds M^-1 J^T lambda to `flat`.
+    fn apply_correction(&mut self, flat: &mut [f64]) {
+        let n = self.links();
+        let Workspace { e, tension, solver, .. } = &mut self.ws;
+        solver.solve(e, &self.inv_mass, tension);
+        for k in 0..n {
+            let mut f = e[k] * tension[k];
+            if k + 1 < n {
+                f -= e[k + 1] * tension[k + 1];
+            }
+            let v = node::<D>(flat, k) + f * self.inv_mass[k + 1];
+            put(flat, k, &v);
+        }
+    }
+
+    /// Largest relative link-length error |(|d_k| - l_k) / l_k| of a state.
+    pub fn length_error(&self, att: &Attachment<D>, pos: &[f64]) -> f64 {
+        let mut prev = att.position;
+        let mut worst: f64 = 0.0;
+        for k in 0..self.links() {
+            let r = node::<D>(pos, k);
+            worst = worst.max(((r - prev).norm() - self.lengths[k]).abs() / self.lengths[k]);
+            prev = r;
+        }
+        worst
+    }
+
+    /// Kinetic plus gravitational potential energy of nodes 1..=n, J (z = 0 as datum).
+    pub fn energy(&self, pos: &[f64], vel: &[f64]) -> f64 {
+        (0..self.links())
+            .map(|k| {
+                let m = self.mass[k + 1];
+                0.5 * m * node::<D>(vel, k).norm_squared() + m * self.props.gravity * pos[D * k + D - 1]
+            })
+            .sum()
+    }
+
+    /// Total momentum of nodes 1..=n, kg m/s.
+    pub fn momentum(&self, vel: &[f64]) -> Vector<D> {
+        (0..self.links()).map(|k| node::<D>(vel, k) * self.mass[k + 1]).sum()
+    }
+}

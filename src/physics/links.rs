@@ -1,0 +1,102 @@
+//! The link system J M^-1 J^T x = b of a chain of point masses joined by rigid links.
+//!
+//! Link k (k = 1..n) joins node k-1 to node k along the vector d_k. With inverse node masses
+//! w_i (w_0 = 0 for the prescribed attachment node), the matrix is symmetric tridiagonal:
+//!
+//! ```text
+//! A[k][k]   = |d_k|^2 (w_k + w_{k-1})
+//! A[k][k+1] = -(d_k . d_{k+1}) w_k
+//! ```
+//!
+//! It is positive definite (J has full row rank while no link has zero length), and irreducibly
+//! diagonally dominant, so the Thomas algorithm needs no pivoting. The same matrix serves the
+//! link tensions (with unit vectors d_k = e_k), the position projection and the velocity
+//! projection, so the three share this one O(n) solver.
+
+use nalgebra::SVector;
+
+/// Scratch storage for [`solve`], sized once per chain so the hot path never allocates.
+#[derive(Clone, Debug, Default)]
+pub struct LinkSolver {
+    /// Modified super-diagonal of the forward sweep.
+    c: Vec<f64>,
+}
+
+impl LinkSolver {
+    /// Scratch space for a chain of `n` links.
+    pub fn new(n: usize) -> Self {
+        LinkSolver { c: vec![0.0; n] }
+    }
+
+    /// Solves A x = b in place (`rhs` holds b on entry and x on exit).
+    ///
+    /// `dirs[k]` is d_{k+1} (0-based), `inv_mass[i]` is w_i for nodes 0..=n.
+    pub fn solve<const D: usize>(
+        &mut self,
+        dirs: &[SVector<f64, D>],
+        inv_mass: &[f64],
+        rhs: &mut [f64],
+    ) {
+        let n = dirs.len();
+        debug_assert_eq!(inv_mass.len(), n + 1);
+        debug_assert_eq!(rhs.len(), n);
+        if self.c.len() != n {
+            self.c.resize(n, 0.0);
+        }
+        // Forward sweep. Row k (0-based) couples link k with links k-1 and k+1; the node shared
+        // by links k and k+1 is node k+1 (1-based), with inverse mass inv_mass[k + 1].
+        let mut prev_c = 0.0;
+        let mut prev_x = 0.0;
+        for k in 0..n {
+            let diag = dirs[k].norm_squared() * (inv_mass[k + 1] + inv_mass[k]);
+            let lower = if k > 0 { -dirs[k].dot(&dirs[k - 1]) * inv_mass[k] } else { 0.0 };
+            let upper = if k + 1 < n { -dirs[k].dot(&dirs[k + 1]) * inv_mass[k + 1] } else { 0.0 };
+            let denom = diag - lower * prev_c;
+            let ck = upper / denom;
+            let xk = (rhs[k] - lower * prev_x) / denom;
+            self.c[k] = ck;
+            rhs[k] = xk;
+            prev_c = ck;
+            prev_x = xk;
+        }
+        // Back substitution.
+        for k in (0..n.saturating_sub(1)).rev() {
+            rhs[k] -= self.c[k] * rhs[k + 1];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, DVector, Vector3};
+
+    /// The Thomas solution equals a dense LU solution of the same matrix.
+    #[test]
+    fn thomas_matches_dense_solve() {
+        let n = 7;
+        let dirs: Vec<Vector3<f64>> = (0..n)
+            .map(|k| {
+                let a = 0.3 * k as f64;
+                Vector3::new(a.sin(), (0.7 * a).cos() * 0.2, -a.cos()) * (1.0 + 0.1 * k as f64)
+            })
+            .collect();
+        let inv_mass: Vec<f64> = std::iter::once(0.0).chain((1..=n).map(|i| 1.0 / (0.5 + i as f64))).collect();
+        let mut a = DMatrix::<f64>::zeros(n, n);
+        for k in 0..n {
+            a[(k, k)] = dirs[k].norm_squared() * (inv_mass[k + 1] + inv_mass[k]);
+            if k + 1 < n {
+                let off = -dirs[k].dot(&dirs[k + 1]) * inv_mass[k + 1];
+                a[(k, k + 1)] = off;
+                a[(k + 1, k)] = off;
+            }
+        }
+        let b = DVector::from_fn(n, |k, _| (k as f64 * 1.3).sin() + 0.5);
+        let dense = a.lu().solve(&b).unwrap();
+        let mut x: Vec<f64> = b.iter().copied().collect();
+        LinkSolver::new(n).solve(&dirs, &inv_mass, &mut x);
+        for k in 0..n {
+            assert!((x[k] - dense[k]).abs() < 1e-12 * dense.amax(), "{k}: {} vs {}", x[k], dense[k]);
+        }
+    }
+}

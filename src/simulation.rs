@@ -1,0 +1,307 @@
+//! One tether simulation, free of FMI types: parameters and inputs in, outputs out, stepped
+//! between communication points. The FMI boundary wraps exactly one of these per instance.
+
+use nalgebra::Vector3;
+
+use crate::error::ModelError;
+use crate::integrator::{Dopri5, Stats, System};
+use crate::params::{InitMode, Parameters};
+use crate::physics::chain::{Attachment, Chain, Vector};
+use crate::physics::equilibrium;
+
+/// The airship's motion and the air, at one communication point (inertial frame, z up).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Inputs {
+    /// Attachment position, m.
+    pub position: Vector3<f64>,
+    /// Attachment velocity, m/s.
+    pub velocity: Vector3<f64>,
+    /// Attachment acceleration, m/s^2.
+    pub acceleration: Vector3<f64>,
+    /// Uniform wind (air velocity), m/s.
+    pub wind: Vector3<f64>,
+    /// Winch payout speed, m/s (> 0 pays out).
+    pub winch_rate: f64,
+}
+
+/// What the FMU reports at a communication point.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Outputs {
+    /// End body position, m.
+    pub body_position: Vector3<f64>,
+    /// End body velocity, m/s.
+    pub body_velocity: Vector3<f64>,
+    /// Force of the tether on the airship at the attachment, N.
+    pub top_force: Vector3<f64>,
+    /// Its magnitude, N.
+    pub top_tension: f64,
+    /// Deployed length, m.
+    pub length: f64,
+    /// Smallest link tension, N (< 0: the rigid model pushes).
+    pub min_tension: f64,
+}
+
+/// Maps a 3-D vector into the model's space (planar: (x, z)).
+fn embed<const D: usize>(v: &Vector3<f64>) -> Vector<D> {
+    let mut out = Vector::<D>::zeros();
+    if D == 2 {
+        out[0] = v.x;
+        out[1] = v.z;
+    } else {
+        out.copy_from_slice(v.as_slice());
+    }
+    out
+}
+
+/// Maps a vector of the model's space back to 3-D (planar: y = 0).
+fn lift<const D: usize>(v: &Vector<D>) -> Vector3<f64> {
+    if D == 2 { Vector3::new(v[0], 0.0, v[1]) } else { Vector3::from_column_slice(v.as_slice()) }
+}
+
+/// The chain, its state and its stepper, for one dimension of motion.
+#[derive(Clone, Debug)]
+struct Engine<const D: usize> {
+    chain: Chain<D>,
+    /// Positions (first D n entries, m) and velocities (last D n entries, m/s) of nodes 1..n.
+    y: Vec<f64>,
+    /// A copy of the state for outputs at changed inputs.
+    scratch: Vec<f64>,
+    acc: Vec<f64>,
+    stepper: Dopri5,
+}
+
+/// The right-hand side of one communication step: the attachment moves with constant
+/// acceleration from its state at `t0`.
+struct StepSystem<'a, const D: usize> {
+    chain: &'a mut Chain<D>,
+    att0: Attachment<D>,
+    t0: f64,
+    wind: Vector<D>,
+    pos_scale: f64,
+    vel_scale: f64,
+}
+
+impl<const D: usize> System for StepSystem<'_, D> {
+    fn dim(&self) -> usize {
+        2 * D * self.chain.links()
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        let m = D * self.chain.links();
+        let att = self.att0.advanced(t - self.t0);
+        let (pos, vel) = y.split_at(m);
+        let (dpos, dvel) = dy.split_at_mut(m);
+        dpos.copy_from_slice(vel);
+        self.chain.evaluate(&att, &self.wind, pos, vel, dvel);
+    }
+    fn project(&mut self, t: f64, y: &mut [f64]) {
+        let m = D * self.chain.links();
+        let att = self.att0.advanced(t - self.t0);
+        let (pos, vel) = y.split_at_mut(m);
+        self.chain.project(&att, pos, vel);
+    }
+    fn scale(&self, s: &mut [f64]) {
+        let m = D * self.chain.links();
+        s[..m].iter_mut().for_each(|x| *x = self.pos_scale);
+        s[m..].iter_mut().for_each(|x| *x = self.vel_scale);
+    }
+}
+
+fn attachment<const D: usize>(inputs: &Inputs) -> Attachment<D> {
+    Attachment {
+        position: embed(&inputs.position),
+        velocity: embed(&inputs.velocity),
+        acceleration: embed(&inputs.acceleration),
+    }
+}
+
+impl<const D: usize> Engine<D> {
+    fn new(params: &Parameters, inputs: &Inputs) -> Result<Self, ModelError> {
+        let n = params.segments as usize;
+        let l = params.length / n as f64;
+        let chain = Chain::<D>::new(params.chain_properties(), vec![l; n]);
+        let mut y = vec![0.0; 2 * D * n];
+        let att = attachment::<D>(inputs);
+        let wind = embed::<D>(&inputs.wind);
+        {
+            let (pos, vel) = y.split_at_mut(D * n);
+            match params.init_mode {
+                InitMode::Hanging => equilibrium::hanging(&chain, &att, pos, vel),
+                InitMode::Equilibrium => equilibrium::solve(&chain, &att, &wind, pos, vel)
+                    .map_err(|e| ModelError::Initialization(e.to_string()))?,
+            }
+        }
+        Ok(Engine { chain, scratch: y.clone(), acc: vec![0.0; D * n], y, stepper: Dopri5::new() })
+    }
+
+    fn outputs(&mut self, inputs: &Inputs) -> Outputs {
+        let m = D * self.chain.links();
+        let att = attachment::<D>(inputs);
+        let wind = embed::<D>(&inputs.wind);
+        self.scratch.copy_from_slice(&self.y);
+        let (pos, vel) = self.scratch.split_at_mut(m);
+        self.chain.project(&att, pos, vel);
+        self.chain.evaluate(&att, &wind, pos, vel, &mut self.acc);
+        let top = lift(&self.chain.top_force(&att));
+        let last = self.chain.links() - 1;
+        Outputs {
+            body_position: lift(&crate::physics::chain::node::<D>(pos, last)),
+            body_velocity: lift(&crate::physics::chain::node::<D>(vel, last)),
+            top_force: top,
+            top_tension: top.norm(),
+            length: self.chain.total_length(),
+            min_tension: self.chain.min_tension(),
+        }
+    }
+
+    fn node_positions(&self) -> Vec<Vector3<f64>> {
+        (0..self.chain.links()).map(|k| lift(&crate::physics::chain::node::<D>(&self.y, k))).collect()
+    }
+
+    fn step(&mut self, t: f64, h: f64, inputs: &Inputs, tol: f64) -> Result<(), ModelError> {
+        let m = D * self.chain.links();
+        let att0 = attachment::<D>(inputs);
+        {
+            let (pos, vel) = self.y.split_at_mut(m);
+            self.chain.project(&att0, pos, vel);
+        }
+        let length = self.chain.total_length();
+        let mut sys = StepSystem {
+            att0,
+            t0: t,
+            wind: embed(&inputs.wind),
+            pos_scale: length,
+            vel_scale: (self.chain.properties().gravity * length).sqrt().max(1.0),
+            chain: &mut self.chain,
+        };
+        self.stepper
+            .integrate(&mut sys, t, t + h, &mut self.y, tol)
+            .map_err(|e| ModelError::StepFailed { time: e.time(), reason: e.to_string() })
+    }
+}
+
+#[derive(Clone, Debug)]
+enum AnyEngine {
+    Planar(Engine<2>),
+    Spatial(Engine<3>),
+}
+
+macro_rules! dispatch {
+    ($self:expr, $e:ident => $body:expr) => {
+        match $self {
+            AnyEngine::Planar($e) => $body,
+            AnyEngine::Spatial($e) => $body,
+        }
+    };
+}
+
+/// A running tether simulation.
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    params: Parameters,
+    engine: AnyEngine,
+    time: f64,
+    inputs: Inputs,
+    cached: Option<Outputs>,
+}
+
+impl Simulation {
+    /// Builds the chain and its initial state at `start_time` (s) under `inputs`.
+    pub fn new(params: Parameters, inputs: Inputs, start_time: f64) -> Result<Self, ModelError> {
+        params.check_consistency()?;
+        let engine = if params.planar {
+            AnyEngine::Planar(Engine::new(&params, &inputs)?)
+        } else {
+            AnyEngine::Spatial(Engine::new(&params, &inputs)?)
+        };
+        Ok(Simulation { params, engine, time: start_time, inputs, cached: None })
+    }
+
+    /// Current time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The parameters in use.
+    pub fn parameters(&self) -> &Parameters {
+        &self.params
+    }
+
+    /// The inputs in use.
+    pub fn inputs(&self) -> &Inputs {
+        &self.inputs
+    }
+
+    /// Replaces the inputs (all values must be finite; checked by the caller's variable table).
+    pub fn set_inputs(&mut self, inputs: Inputs) {
+        if inputs != self.inputs {
+            self.inputs = inputs;
+            self.cached = None;
+        }
+    }
+
+    /// Changes the tunable parameters (drag coefficients, constant density).
+    pub fn set_tunables(&mut self, params: &Parameters) {
+        self.params.cd_normal = params.cd_normal;
+        self.params.cd_tangential = params.cd_tangential;
+        self.params.body_cd_area = params.body_cd_area;
+        self.params.air_density = params.air_density;
+        let atm = self.params.atmosphere_model();
+        let p = self.params;
+        dispatch!(&mut self.engine, e => e.chain.set_tunables(p.cd_normal, p.cd_tangential, p.body_cd_area, atm));
+        self.cached = None;
+    }
+
+    /// The outputs at the current time and inputs.
+    pub fn outputs(&mut self) -> Outputs {
+        if let Some(o) = self.cached {
+            return o;
+        }
+        let inputs = self.inputs;
+        let o = dispatch!(&mut self.engine, e => e.outputs(&inputs));
+        self.cached = Some(o);
+        o
+    }
+
+    /// Advances from the current time by `h` seconds with the current inputs.
+    ///
+    /// On failure the state is kept at the last time the integrator reached, which the error
+    /// reports, and the simulation time is set to it.
+    pub fn step(&mut self, h: f64) -> Result<(), ModelError> {
+        let (t, tol, inputs) = (self.time, self.params.tolerance, self.inputs);
+        self.cached = None;
+        let result = dispatch!(&mut self.engine, e => e.step(t, h, &inputs, tol));
+        match &result {
+            Ok(()) => self.time = t + h,
+            Err(ModelError::StepFailed { time, .. }) => self.time = *time,
+            Err(_) => {}
+        }
+        result
+    }
+
+    /// Work done by the integrator so far.
+    pub fn stats(&self) -> Stats {
+        dispatch!(&self.engine, e => e.stepper.stats)
+    }
+
+    /// Largest relative link-length error of the current state at the current inputs.
+    pub fn length_error(&self) -> f64 {
+        let inputs = self.inputs;
+        dispatch!(&self.engine, e => {
+            let m = e.y.len() / 2;
+            e.chain.length_error(&attachment(&inputs), &e.y[..m])
+        })
+    }
+
+    /// Node positions of nodes 1..n as 3-D vectors, m.
+    pub fn node_positions(&self) -> Vec<Vector3<f64>> {
+        dispatch!(&self.engine, e => e.node_positions())
+    }
+
+    /// Kinetic plus potential energy of the free nodes, J.
+    pub fn energy(&self) -> f64 {
+        dispatch!(&self.engine, e => {
+            let m = e.y.len() / 2;
+            e.chain.energy(&e.y[..m], &e.y[m..])
+        })
+    }
+}

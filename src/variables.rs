@@ -1,0 +1,423 @@
+//! The variable table: the single source of truth for names, value references, types,
+//! causalities, units and start values. modelDescription.xml is generated from it, and the
+//! FMI boundary resolves value references through [`Vr`], so the two cannot disagree.
+
+use crate::params::Parameters;
+
+/// Value references. The discriminant is the value reference and the table index.
+#[allow(missing_docs)]
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Vr {
+    AirshipX,
+    AirshipY,
+    AirshipZ,
+    AirshipVx,
+    AirshipVy,
+    AirshipVz,
+    AirshipAx,
+    AirshipAy,
+    AirshipAz,
+    WindVx,
+    WindVy,
+    WindVz,
+    WinchRate,
+    BodyX,
+    BodyY,
+    BodyZ,
+    BodyVx,
+    BodyVy,
+    BodyVz,
+    TopFx,
+    TopFy,
+    TopFz,
+    TopTension,
+    TetherLength,
+    TetherMinTension,
+    TetherLinearDensity,
+    TetherDiameter,
+    TetherCdNormal,
+    TetherCdTangential,
+    BodyMass,
+    BodyCdArea,
+    EnvGravity,
+    EnvAirDensity,
+    SolverTolerance,
+    TetherSegments,
+    EnvAtmosphere,
+    InitMode,
+    ModelPlanar,
+    SolverEvaluations,
+    SolverLengthError,
+}
+
+impl Vr {
+    /// The value reference for a raw number, if it names a variable.
+    pub fn from_u32(vr: u32) -> Option<Vr> {
+        VARIABLES.get(vr as usize).map(|v| v.vr)
+    }
+
+    /// This variable's row in the table.
+    pub fn info(self) -> &'static Variable {
+        &VARIABLES[self as usize]
+    }
+}
+
+/// FMI base type of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Type {
+    /// fmi2Real.
+    Real,
+    /// fmi2Integer.
+    Integer,
+    /// fmi2Boolean.
+    Boolean,
+    /// An enumeration (accessed as fmi2Integer), naming its type definition.
+    Enumeration(&'static EnumType),
+}
+
+/// An enumeration type definition.
+#[derive(Debug, PartialEq, Eq)]
+pub struct EnumType {
+    /// Type name in TypeDefinitions.
+    pub name: &'static str,
+    /// Items: (name, value, description).
+    pub items: &'static [(&'static str, i32, &'static str)],
+}
+
+/// `env.atmosphere`'s items.
+pub const ATMOSPHERE: EnumType = EnumType {
+    name: "Atmosphere",
+    items: &[
+        ("constant", 1, "env.air_density everywhere"),
+        ("isa", 2, "ISA-1976 density at each node's altitude"),
+    ],
+};
+
+/// `init.mode`'s items.
+pub const INIT_MODE: EnumType = EnumType {
+    name: "InitMode",
+    items: &[
+        ("equilibrium", 1, "steady shape under the initial inputs"),
+        ("hanging", 2, "straight down, moving with the airship"),
+    ],
+};
+
+/// All enumeration types, in TypeDefinitions order.
+pub const ENUM_TYPES: [&EnumType; 2] = [&ATMOSPHERE, &INIT_MODE];
+
+/// FMI causality.
+#[allow(missing_docs)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    Input,
+    Output,
+    Local,
+}
+
+/// FMI variability.
+#[allow(missing_docs)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// FMI `initial` attribute (None: not given, as for inputs).
+#[allow(missing_docs)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Calculated,
+}
+
+/// One row of the table.
+#[derive(Debug)]
+pub struct Variable {
+    /// Value reference (also the table index).
+    pub vr: Vr,
+    /// Structured name, as in the interface.
+    pub name: &'static str,
+    /// Base type.
+    pub ty: Type,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+    /// `initial`, where the XML gives one.
+    pub initial: Option<Initial>,
+    /// Unit (declared in UnitDefinitions), if physical.
+    pub unit: Option<&'static str>,
+    /// Smallest valid value, where one exists.
+    pub min: Option<f64>,
+    /// Largest valid value, where one exists.
+    pub max: Option<f64>,
+    /// One-line meaning.
+    pub description: &'static str,
+    /// Inputs an output depends on directly (outputs only).
+    pub depends_on: &'static [Vr],
+}
+
+use Causality as C;
+use Variability as V;
+
+const AIRSHIP_MOTION: &[Vr] = &[
+    Vr::AirshipX,
+    Vr::AirshipY,
+    Vr::AirshipZ,
+    Vr::AirshipVx,
+    Vr::AirshipVy,
+    Vr::AirshipVz,
+];
+const ALL_INPUTS: &[Vr] = &[
+    Vr::AirshipX,
+    Vr::AirshipY,
+    Vr::AirshipZ,
+    Vr::AirshipVx,
+    Vr::AirshipVy,
+    Vr::AirshipVz,
+    Vr::AirshipAx,
+    Vr::AirshipAy,
+    Vr::AirshipAz,
+    Vr::WindVx,
+    Vr::WindVy,
+    Vr::WindVz,
+    Vr::WinchRate,
+];
+
+const fn input(vr: Vr, name: &'static str, unit: &'static str, description: &'static str) -> Variable {
+    Variable {
+        vr,
+        name,
+        ty: Type::Real,
+        causality: C::Input,
+        variability: V::Continuous,
+        initial: None,
+        unit: Some(unit),
+        min: None,
+        max: None,
+        description,
+        depends_on: &[],
+    }
+}
+
+const fn output(vr: Vr, name: &'static str, unit: &'static str, description: &'static str, depends_on: &'static [Vr]) -> Variable {
+    Variable {
+        vr,
+        name,
+        ty: Type::Real,
+        causality: C::Output,
+        variability: V::Continuous,
+        initial: Some(Initial::Calculated),
+        unit: Some(unit),
+        min: None,
+        max: None,
+        description,
+        depends_on,
+    }
+}
+
+const fn parameter(vr: Vr, name: &'static str, variability: V, unit: Option<&'static str>, min: f64, max: f64, description: &'static str) -> Variable {
+    Variable {
+        vr,
+        name,
+        ty: Type::Real,
+        causality: C::Parameter,
+        variability,
+        initial: Some(Initial::Exact),
+        unit,
+        min: Some(min),
+        max: Some(max),
+        description,
+        depends_on: &[],
+    }
+}
+
+/// Every variable, indexed by value reference.
+pub const VARIABLES: &[Variable] = &[
+    input(Vr::AirshipX, "airship.x", "m", "attachment point position, x"),
+    input(Vr::AirshipY, "airship.y", "m", "attachment point position, y"),
+    input(Vr::AirshipZ, "airship.z", "m", "attachment point altitude above mean sea level"),
+    input(Vr::AirshipVx, "airship.vx", "m/s", "attachment point velocity, x"),
+    input(Vr::AirshipVy, "airship.vy", "m/s", "attachment point velocity, y"),
+    input(Vr::AirshipVz, "airship.vz", "m/s", "attachment point velocity, z"),
+    input(Vr::AirshipAx, "airship.ax", "m/s2", "attachment point acceleration, x"),
+    input(Vr::AirshipAy, "airship.ay", "m/s2", "attachment point acceleration, y"),
+    input(Vr::AirshipAz, "airship.az", "m/s2", "attachment point acceleration, z"),
+    input(Vr::WindVx, "wind.vx", "m/s", "uniform wind (air velocity), x"),
+    input(Vr::WindVy, "wind.vy", "m/s", "uniform wind (air velocity), y"),
+    input(Vr::WindVz, "wind.vz", "m/s", "uniform wind (air velocity), z"),
+    input(Vr::WinchRate, "winch.rate", "m/s", "payout speed, > 0 pays out, < 0 reels in"),
+    output(Vr::BodyX, "body.x", "m", "end body position, x", AIRSHIP_MOTION),
+    output(Vr::BodyY, "body.y", "m", "end body position, y", AIRSHIP_MOTION),
+    output(Vr::BodyZ, "body.z", "m", "end body altitude", AIRSHIP_MOTION),
+    output(Vr::BodyVx, "body.vx", "m/s", "end body velocity, x", AIRSHIP_MOTION),
+    output(Vr::BodyVy, "body.vy", "m/s", "end body velocity, y", AIRSHIP_MOTION),
+    output(Vr::BodyVz, "body.vz", "m/s", "end body velocity, z", AIRSHIP_MOTION),
+    output(Vr::TopFx, "top.fx", "N", "force of the tether on the airship at the attachment, x", ALL_INPUTS),
+    output(Vr::TopFy, "top.fy", "N", "force of the tether on the airship at the attachment, y", ALL_INPUTS),
+    output(Vr::TopFz, "top.fz", "N", "force of the tether on the airship at the attachment, z", ALL_INPUTS),
+    output(Vr::TopTension, "top.tension", "N", "magnitude of the top force", ALL_INPUTS),
+    Variable {
+        vr: Vr::TetherLength,
+        name: "tether.length",
+        ty: Type::Real,
+        causality: C::Output,
+        variability: V::Continuous,
+        initial: Some(Initial::Exact),
+        unit: Some("m"),
+        min: Some(1e-3),
+        max: Some(1e6),
+        description: "deployed (unstretched) length; its start value is the initial length",
+        depends_on: &[],
+    },
+    output(Vr::TetherMinTension, "tether.min_tension", "N", "smallest link tension; < 0: the rigid model is pushing (slack)", ALL_INPUTS),
+    parameter(Vr::TetherLinearDensity, "tether.linear_density", V::Fixed, Some("kg/m"), 0.0, 1e4, "tether mass per unit length (0.03 kg per 5.5 m, the paper's)"),
+    parameter(Vr::TetherDiameter, "tether.diameter", V::Fixed, Some("m"), 0.0, 10.0, "aerodynamic diameter"),
+    parameter(Vr::TetherCdNormal, "tether.cd_normal", V::Tunable, None, 0.0, 100.0, "cross-flow drag coefficient"),
+    parameter(Vr::TetherCdTangential, "tether.cd_tangential", V::Tunable, None, 0.0, 100.0, "skin-friction coefficient"),
+    parameter(Vr::BodyMass, "body.mass", V::Fixed, Some("kg"), 0.0, 1e7, "end body mass"),
+    parameter(Vr::BodyCdArea, "body.cd_area", V::Tunable, Some("m2"), 0.0, 1e4, "end body drag coefficient times reference area"),
+    parameter(Vr::EnvGravity, "env.gravity", V::Fixed, Some("m/s2"), 0.0, 1e3, "gravitational acceleration, along -z"),
+    parameter(Vr::EnvAirDensity, "env.air_density", V::Tunable, Some("kg/m3"), 0.0, 1e4, "air density when env.atmosphere = constant"),
+    parameter(Vr::SolverTolerance, "solver.tolerance", V::Fixed, None, 1e-12, 1e-2, "relative accuracy target of the internal integration"),
+    Variable {
+        vr: Vr::TetherSegments,
+        name: "tether.segments",
+        ty: Type::Integer,
+        causality: C::Parameter,
+        variability: V::Fixed,
+        initial: Some(Initial::Exact),
+        unit: None,
+        min: Some(1.0),
+        max: Some(crate::params::MAX_SEGMENTS as f64),
+        description: "segments of the initial length (nominal segment length = tether.length / tether.segments)",
+        depends_on: &[],
+    },
+    Variable {
+        vr: Vr::EnvAtmosphere,
+        name: "env.atmosphere",
+        ty: Type::Enumeration(&ATMOSPHERE),
+        causality: C::Parameter,
+        variability: V::Fixed,
+        initial: Some(Initial::Exact),
+        unit: None,
+        min: None,
+        max: None,
+        description: "air density model",
+        depends_on: &[],
+    },
+    Variable {
+        vr: Vr::InitMode,
+        name: "init.mode",
+        ty: Type::Enumeration(&INIT_MODE),
+        causality: C::Parameter,
+        variability: V::Fixed,
+        initial: Some(Initial::Exact),
+        unit: None,
+        min: None,
+        max: None,
+        description: "initial shape",
+        depends_on: &[],
+    },
+    Variable {
+        vr: Vr::ModelPlanar,
+        name: "model.planar",
+        ty: Type::Boolean,
+        causality: C::Parameter,
+        variability: V::Fixed,
+        initial: Some(Initial::Exact),
+        unit: None,
+        min: None,
+        max: None,
+        description: "restrict the tether to the x-z plane (the paper's model)",
+        depends_on: &[],
+    },
+    Variable {
+        vr: Vr::SolverEvaluations,
+        name: "solver.evaluations",
+        ty: Type::Integer,
+        causality: C::Local,
+        variability: V::Discrete,
+        initial: Some(Initial::Calculated),
+        unit: None,
+        min: None,
+        max: None,
+        description: "right-hand-side evaluations since initialization (saturates at 2^31-1)",
+        depends_on: &[],
+    },
+    Variable {
+        vr: Vr::SolverLengthError,
+        name: "solver.length_error",
+        ty: Type::Real,
+        causality: C::Local,
+        variability: V::Continuous,
+        initial: Some(Initial::Calculated),
+        unit: None,
+        min: None,
+        max: None,
+        description: "largest relative link-length error of the state (constraint drift)",
+        depends_on: &[],
+    },
+];
+
+/// Start value of a variable as it appears in the XML, from the default parameters.
+pub fn start_value(vr: Vr) -> Option<String> {
+    let p = Parameters::default();
+    let real = |x: f64| Some(format_real(x));
+    match vr {
+        v if v.info().causality == C::Input => real(0.0),
+        Vr::TetherLength => real(p.length),
+        Vr::TetherLinearDensity => real(p.linear_density),
+        Vr::TetherDiameter => real(p.diameter),
+        Vr::TetherCdNormal => real(p.cd_normal),
+        Vr::TetherCdTangential => real(p.cd_tangential),
+        Vr::BodyMass => real(p.body_mass),
+        Vr::BodyCdArea => real(p.body_cd_area),
+        Vr::EnvGravity => real(p.gravity),
+        Vr::EnvAirDensity => real(p.air_density),
+        Vr::SolverTolerance => real(p.tolerance),
+        Vr::TetherSegments => Some(p.segments.to_string()),
+        Vr::EnvAtmosphere => Some((p.atmosphere as i32).to_string()),
+        Vr::InitMode => Some((p.init_mode as i32).to_string()),
+        Vr::ModelPlanar => Some(p.planar.to_string()),
+        _ => None,
+    }
+}
+
+/// Shortest decimal text that reads back as the same f64.
+pub fn format_real(x: f64) -> String {
+    format!("{x:?}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_index_is_the_value_reference() {
+        for (i, v) in VARIABLES.iter().enumerate() {
+            assert_eq!(v.vr as usize, i, "{}", v.name);
+        }
+    }
+
+    #[test]
+    fn names_are_unique() {
+        let mut names: Vec<_> = VARIABLES.iter().map(|v| v.name).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), VARIABLES.len());
+    }
+
+    #[test]
+    fn dependencies_are_inputs() {
+        for v in VARIABLES {
+            for d in v.depends_on {
+                assert_eq!(d.info().causality, C::Input, "{} depends on {}", v.name, d.info().name);
+            }
+        }
+    }
+}
