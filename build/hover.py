@@ -13,7 +13,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests", "python"))
 from tetherfmu import OUTPUTS, ROOT, Tether, circle  # noqa: E402
 
-STOP, STEP = 600.0, 0.1
+STOP, STEP = 600.0, 0.02
 
 
 def run(parameters=None, stop=STOP, step=STEP):

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{7bab1a28-cc14-08f2-ef89-d2fadf550cf7}" description="Finite-segment tether with an end body (rigid links, lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{6e44aec7-0f56-b33b-7faf-d5e2298869cc}" description="Finite-segment tether with an end body (rigid links, lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tether" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="false" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -49,7 +49,7 @@
     <Category name="logStatusFatal" description="messages with status fmi2Fatal"/>
     <Category name="logAll" description="all messages"/>
   </LogCategories>
-  <DefaultExperiment startTime="0" stopTime="600" tolerance="1e-6" stepSize="0.1"/>
+  <DefaultExperiment startTime="0" stopTime="600" tolerance="1e-6" stepSize="0.02"/>
   <ModelVariables>
     <ScalarVariable name="airship.x" valueReference="0" description="attachment point position, x" causality="input" variability="continuous">
       <Real unit="m" start="0.0"/>

@@ -42,8 +42,9 @@ pub const LOG_CATEGORIES: &[(&str, &str)] = &[
 
 /// Default experiment: the paper's hover scene.
 pub const DEFAULT_STOP_TIME: f64 = 600.0;
-/// Default communication step, s.
-pub const DEFAULT_STEP_SIZE: f64 = 0.1;
+/// Default communication step, s: small enough that the piecewise-quadratic attachment
+/// motion of the hover scene excites the chain's fast modes by less than 1e-4 of the tension.
+pub const DEFAULT_STEP_SIZE: f64 = 0.02;
 
 /// Units used by the table, with their SI base-unit exponents (kg, m, s).
 const UNITS: &[(&str, i32, i32, i32)] = &[

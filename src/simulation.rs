@@ -68,6 +68,9 @@ struct Engine<const D: usize> {
     scratch: Vec<f64>,
     acc: Vec<f64>,
     stepper: Dopri5,
+    /// Largest relative link-length error at the end of the last step, against the
+    /// attachment motion that step integrated with (the constraint drift left after projection).
+    drift: f64,
 }
 
 /// The right-hand side of one communication step: the attachment moves with constant
@@ -130,7 +133,8 @@ impl<const D: usize> Engine<D> {
                     .map_err(|e| ModelError::Initialization(e.to_string()))?,
             }
         }
-        Ok(Engine { chain, scratch: y.clone(), acc: vec![0.0; D * n], y, stepper: Dopri5::new() })
+        let drift = chain.length_error(&att, &y[..D * n]);
+        Ok(Engine { chain, scratch: y.clone(), acc: vec![0.0; D * n], y, stepper: Dopri5::new(), drift })
     }
 
     fn outputs(&mut self, inputs: &Inputs) -> Outputs {
@@ -173,9 +177,10 @@ impl<const D: usize> Engine<D> {
             vel_scale: (self.chain.properties().gravity * length).sqrt().max(1.0),
             chain: &mut self.chain,
         };
-        self.stepper
-            .integrate(&mut sys, t, t + h, &mut self.y, tol)
-            .map_err(|e| ModelError::StepFailed { time: e.time(), reason: e.to_string() })
+        let result = self.stepper.integrate(&mut sys, t, t + h, &mut self.y, tol);
+        let t_end = result.map_or_else(|e| e.time(), |()| t + h);
+        self.drift = self.chain.length_error(&att0.advanced(t_end - t), &self.y[..m]);
+        result.map_err(|e| ModelError::StepFailed { time: e.time(), reason: e.to_string() })
     }
 }
 
@@ -283,13 +288,10 @@ impl Simulation {
         dispatch!(&self.engine, e => e.stepper.stats)
     }
 
-    /// Largest relative link-length error of the current state at the current inputs.
+    /// Largest relative link-length error at the end of the last step (constraint drift),
+    /// measured against the attachment motion that step integrated with.
     pub fn length_error(&self) -> f64 {
-        let inputs = self.inputs;
-        dispatch!(&self.engine, e => {
-            let m = e.y.len() / 2;
-            e.chain.length_error(&attachment(&inputs), &e.y[..m])
-        })
+        dispatch!(&self.engine, e => e.drift)
     }
 
     /// Node positions of nodes 1..n as 3-D vectors, m.

@@ -610,7 +610,7 @@ fn heavy_chain_frequencies_converge_to_bessel_zeros() {
                 // Discretization error is O(1/n) (about 1/(4n) for equal masses).
                 assert!(errors[k] < previous[k], "body {body_fraction}, n = {n}, mode {}: error grew", k + 1);
             }
-            println!("continuum, body {body_fraction} segment, n = {n}: rel errors {errors:.2e?}");
+            println!("continuum, body {body_fraction} segment, n = {n}: rel errors {:.2e} {:.2e} {:.2e}", errors[0], errors[1], errors[2]);
             if n == 200 {
                 // Expected ~1/(4n) = 1.25e-3; the spec's 1 % is a loose upper bound.
                 assert!(errors.iter().all(|&e| e < 0.01), "n = 200: {errors:?}");
