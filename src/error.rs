@@ -46,7 +46,9 @@ impl fmt::Display for ModelError {
                 write!(f, "input {name} = {value} refused: inputs must be finite")
             }
             ModelError::Initialization(why) => write!(f, "initialization failed: {why}"),
-            ModelError::StepFailed { time, reason } => write!(f, "step failed at t = {time} s: {reason}"),
+            ModelError::StepFailed { time, reason } => {
+                write!(f, "step failed at t = {time} s: {reason}")
+            }
         }
     }
 }

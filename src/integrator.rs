@@ -6,6 +6,9 @@
 //! derivative is re-evaluated at the projected state, so projection never leaves a stale slope.
 //! The step size proposed at the end of one call is kept for the next.
 
+// Index loops over several arrays of one length read plainer than zipped iterators here.
+#![allow(clippy::needless_range_loop)]
+
 /// An ordinary differential equation y' = f(t, y) with an optional projection.
 pub trait System {
     /// Number of state components.
@@ -50,7 +53,8 @@ impl IntegrationError {
     /// The last time the state was valid, s.
     pub fn time(&self) -> f64 {
         match *self {
-            IntegrationError::StepTooSmall { time, .. } | IntegrationError::TooManySteps { time } => time,
+            IntegrationError::StepTooSmall { time, .. }
+            | IntegrationError::TooManySteps { time } => time,
         }
     }
 }
@@ -62,7 +66,10 @@ impl std::fmt::Display for IntegrationError {
                 write!(f, "integration step fell to {step:e} s at t = {time} s")
             }
             IntegrationError::TooManySteps { time } => {
-                write!(f, "more than {MAX_STEPS} internal steps in one communication step, stopped at t = {time} s")
+                write!(
+                    f,
+                    "more than {MAX_STEPS} internal steps in one communication step, stopped at t = {time} s"
+                )
             }
         }
     }
@@ -78,9 +85,30 @@ const A: [[f64; 6]; 7] = [
     [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
     [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
-    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
-    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ],
 ];
 /// Fifth-order weights minus fourth-order weights: the local error estimate.
 const E: [f64; 7] = [
@@ -110,7 +138,10 @@ pub struct Dopri5 {
 impl Dopri5 {
     /// A stepper with no history.
     pub fn new() -> Self {
-        Dopri5 { last_error: 1e-4, ..Default::default() }
+        Dopri5 {
+            last_error: 1e-4,
+            ..Default::default()
+        }
     }
 
     fn resize(&mut self, n: usize) {
@@ -140,7 +171,11 @@ impl Dopri5 {
         let mut t = t0;
         sys.rhs(t, y, &mut self.k[0]);
         self.stats.evaluations += 1;
-        let mut h = if self.next_step > 0.0 { self.next_step } else { self.initial_step(sys, t, y, tol, t1 - t0) };
+        let mut h = if self.next_step > 0.0 {
+            self.next_step
+        } else {
+            self.initial_step(sys, t, y, tol, t1 - t0)
+        };
         let mut steps = 0u64;
         let mut rejected_last = false;
         loop {
@@ -153,7 +188,10 @@ impl Dopri5 {
             let last = h >= remaining * 0.99;
             let h_try = if last { remaining } else { h };
             if h_try <= 16.0 * f64::EPSILON * t.abs().max(1.0) {
-                return Err(IntegrationError::StepTooSmall { time: t, step: h_try });
+                return Err(IntegrationError::StepTooSmall {
+                    time: t,
+                    step: h_try,
+                });
             }
             let err = self.attempt(sys, t, h_try, y, tol);
             if err <= 1.0 {
@@ -182,7 +220,11 @@ impl Dopri5 {
             } else {
                 self.stats.rejected += 1;
                 rejected_last = true;
-                let fac = if err.is_finite() { (0.9 * err.powf(-0.2)).clamp(0.1, 0.9) } else { 0.1 };
+                let fac = if err.is_finite() {
+                    (0.9 * err.powf(-0.2)).clamp(0.1, 0.9)
+                } else {
+                    0.1
+                };
                 h = h_try * fac;
             }
         }
@@ -223,7 +265,14 @@ impl Dopri5 {
     }
 
     /// Hairer's starting step: a step with an explicit Euler error estimate near the tolerance.
-    fn initial_step<S: System>(&mut self, sys: &mut S, t: f64, y: &[f64], tol: f64, span: f64) -> f64 {
+    fn initial_step<S: System>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &[f64],
+        tol: f64,
+        span: f64,
+    ) -> f64 {
         let n = y.len();
         sys.scale(&mut self.scale);
         let (mut d0, mut d1): (f64, f64) = (0.0, 0.0);
@@ -231,7 +280,11 @@ impl Dopri5 {
             d0 = d0.max((y[i] / self.scale[i]).abs());
             d1 = d1.max((self.k[0][i] / self.scale[i]).abs());
         }
-        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
         let h0 = h0.min(span);
         for i in 0..n {
             self.stage[i] = y[i] + h0 * self.k[0][i];
@@ -243,7 +296,11 @@ impl Dopri5 {
         for i in 0..n {
             d2 = d2.max(((rest[0][i] - first[0][i]) / self.scale[i]).abs() / h0);
         }
-        let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (tol / d1.max(d2)).powf(0.2) * 0.1 };
+        let h1 = if d1.max(d2) <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (tol / d1.max(d2)).powf(0.2) * 0.1
+        };
         (100.0 * h0).min(h1).min(span)
     }
 }
@@ -273,7 +330,14 @@ mod tests {
             let mut y = [1.0, 0.0];
             let mut st = Dopri5::new();
             for k in 0..100 {
-                st.integrate(&mut Oscillator, k as f64 * 0.1, (k + 1) as f64 * 0.1, &mut y, tol).unwrap();
+                st.integrate(
+                    &mut Oscillator,
+                    k as f64 * 0.1,
+                    (k + 1) as f64 * 0.1,
+                    &mut y,
+                    tol,
+                )
+                .unwrap();
             }
             let err = ((y[0] - 10f64.cos()).powi(2) + (y[1] + 10f64.sin()).powi(2)).sqrt();
             // Local error per unit step <= tol; over ten time units the global error stays
@@ -291,9 +355,13 @@ mod tests {
         let mut y = [1.0, 0.0];
         let mut st = Dopri5::new();
         st.next_step = 0.25;
-        st.integrate(&mut Oscillator, 0.0, 1.0, &mut y, 1e-3).unwrap();
+        st.integrate(&mut Oscillator, 0.0, 1.0, &mut y, 1e-3)
+            .unwrap();
         let s = st.stats;
-        assert_eq!(s.evaluations, 1 + 6 * (s.accepted + s.rejected) + (s.accepted - 1));
+        assert_eq!(
+            s.evaluations,
+            1 + 6 * (s.accepted + s.rejected) + (s.accepted - 1)
+        );
     }
 
     #[test]

@@ -13,11 +13,10 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod fmi;
 pub mod integrator;
+pub mod model_description;
 pub mod params;
 pub mod physics;
 pub mod simulation;
 pub mod variables;
-pub mod model_description;
-#[allow(unsafe_code)]
-pub mod fmi;

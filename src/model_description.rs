@@ -7,7 +7,9 @@
 use quick_xml::Writer;
 use std::io;
 
-use crate::variables::{Causality, ENUM_TYPES, Initial, Type, VARIABLES, Variability, Variable, start_value};
+use crate::variables::{
+    Causality, ENUM_TYPES, Initial, Type, VARIABLES, Variability, Variable, start_value,
+};
 
 /// `modelIdentifier`: the shared library's base name.
 pub const MODEL_IDENTIFIER: &str = "tether";
@@ -92,7 +94,14 @@ fn write_variable(w: &mut Writer<Vec<u8>>, v: &Variable) -> io::Result<()> {
         .with_attribute(("causality", causality(v.causality)))
         .with_attribute(("variability", variability(v.variability)));
     if let Some(i) = v.initial {
-        el = el.with_attribute(("initial", if i == Initial::Exact { "exact" } else { "calculated" }));
+        el = el.with_attribute((
+            "initial",
+            if i == Initial::Exact {
+                "exact"
+            } else {
+                "calculated"
+            },
+        ));
     }
     el.write_inner_content(|w| {
         let (tag, declared) = match v.ty {
@@ -108,7 +117,10 @@ fn write_variable(w: &mut Writer<Vec<u8>>, v: &Variable) -> io::Result<()> {
         if let Some(u) = v.unit {
             t = t.with_attribute(("unit", u));
         }
-        let (min, max) = (v.min.map(|x| fmt_number(v.ty, x)), v.max.map(|x| fmt_number(v.ty, x)));
+        let (min, max) = (
+            v.min.map(|x| fmt_number(v.ty, x)),
+            v.max.map(|x| fmt_number(v.ty, x)),
+        );
         if let Some(m) = &min {
             t = t.with_attribute(("min", m.as_str()));
         }
@@ -135,8 +147,14 @@ fn fmt_number(ty: Type, x: f64) -> String {
 fn write_unknowns(w: &mut Writer<Vec<u8>>, list: &[&Variable], with_deps: bool) -> io::Result<()> {
     for v in list {
         let index = (v.vr as usize + 1).to_string();
-        let mut el = w.create_element("Unknown").with_attribute(("index", index.as_str()));
-        let deps: Vec<String> = v.depends_on.iter().map(|d| (*d as usize + 1).to_string()).collect();
+        let mut el = w
+            .create_element("Unknown")
+            .with_attribute(("index", index.as_str()));
+        let deps: Vec<String> = v
+            .depends_on
+            .iter()
+            .map(|d| (*d as usize + 1).to_string())
+            .collect();
         let kinds: Vec<&str> = v.depends_on.iter().map(|_| "dependent").collect();
         let (deps, kinds) = (deps.join(" "), kinds.join(" "));
         if with_deps {
@@ -152,7 +170,9 @@ fn write_unknowns(w: &mut Writer<Vec<u8>>, list: &[&Variable], with_deps: bool) 
 
 fn generate(guid: &str) -> io::Result<String> {
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-    w.write_event(quick_xml::events::Event::Decl(quick_xml::events::BytesDecl::new("1.0", Some("UTF-8"), None)))?;
+    w.write_event(quick_xml::events::Event::Decl(
+        quick_xml::events::BytesDecl::new("1.0", Some("UTF-8"), None),
+    ))?;
     let version = concat!("tether ", env!("CARGO_PKG_VERSION"));
     let description = "Finite-segment tether with an end body (rigid links, lumped masses, gravity and air drag), \
                        attached to a moving airship";
@@ -169,7 +189,10 @@ fn generate(guid: &str) -> io::Result<String> {
             w.create_element("CoSimulation")
                 .with_attribute(("modelIdentifier", MODEL_IDENTIFIER))
                 .with_attribute(("needsExecutionTool", "false"))
-                .with_attribute(("canHandleVariableCommunicationStepSize", b(capabilities::VARIABLE_STEP_SIZE)))
+                .with_attribute((
+                    "canHandleVariableCommunicationStepSize",
+                    b(capabilities::VARIABLE_STEP_SIZE),
+                ))
                 .with_attribute(("canInterpolateInputs", b(capabilities::INTERPOLATE_INPUTS)))
                 .with_attribute(("maxOutputDerivativeOrder", order.as_str()))
                 .with_attribute(("canRunAsynchronuously", "false"))
@@ -177,42 +200,55 @@ fn generate(guid: &str) -> io::Result<String> {
                 .with_attribute(("canNotUseMemoryManagementFunctions", "true"))
                 .with_attribute(("canGetAndSetFMUstate", b(capabilities::GET_SET_STATE)))
                 .with_attribute(("canSerializeFMUstate", b(capabilities::SERIALIZE_STATE)))
-                .with_attribute(("providesDirectionalDerivative", b(capabilities::DIRECTIONAL_DERIVATIVE)))
+                .with_attribute((
+                    "providesDirectionalDerivative",
+                    b(capabilities::DIRECTIONAL_DERIVATIVE),
+                ))
                 .write_empty()?;
-            w.create_element("UnitDefinitions").write_inner_content(|w| {
-                for (name, kg, m, s) in UNITS {
-                    let exps = [("kg", kg.to_string()), ("m", m.to_string()), ("s", s.to_string())];
-                    w.create_element("Unit").with_attribute(("name", *name)).write_inner_content(|w| {
-                        let mut base = w.create_element("BaseUnit");
-                        for (attr, val) in &exps {
-                            if val != "0" {
-                                base = base.with_attribute((*attr, val.as_str()));
-                            }
-                        }
-                        base.write_empty().map(|_| ())
-                    })?;
-                }
-                Ok(())
-            })?;
-            w.create_element("TypeDefinitions").write_inner_content(|w| {
-                for e in ENUM_TYPES {
-                    w.create_element("SimpleType").with_attribute(("name", e.name)).write_inner_content(|w| {
-                        w.create_element("Enumeration").write_inner_content(|w| {
-                            for (name, value, description) in e.items {
-                                let value = value.to_string();
-                                w.create_element("Item")
-                                    .with_attribute(("name", *name))
-                                    .with_attribute(("value", value.as_str()))
-                                    .with_attribute(("description", *description))
-                                    .write_empty()?;
-                            }
-                            Ok(())
-                        })?;
-                        Ok(())
-                    })?;
-                }
-                Ok(())
-            })?;
+            w.create_element("UnitDefinitions")
+                .write_inner_content(|w| {
+                    for (name, kg, m, s) in UNITS {
+                        let exps = [
+                            ("kg", kg.to_string()),
+                            ("m", m.to_string()),
+                            ("s", s.to_string()),
+                        ];
+                        w.create_element("Unit")
+                            .with_attribute(("name", *name))
+                            .write_inner_content(|w| {
+                                let mut base = w.create_element("BaseUnit");
+                                for (attr, val) in &exps {
+                                    if val != "0" {
+                                        base = base.with_attribute((*attr, val.as_str()));
+                                    }
+                                }
+                                base.write_empty().map(|_| ())
+                            })?;
+                    }
+                    Ok(())
+                })?;
+            w.create_element("TypeDefinitions")
+                .write_inner_content(|w| {
+                    for e in ENUM_TYPES {
+                        w.create_element("SimpleType")
+                            .with_attribute(("name", e.name))
+                            .write_inner_content(|w| {
+                                w.create_element("Enumeration").write_inner_content(|w| {
+                                    for (name, value, description) in e.items {
+                                        let value = value.to_string();
+                                        w.create_element("Item")
+                                            .with_attribute(("name", *name))
+                                            .with_attribute(("value", value.as_str()))
+                                            .with_attribute(("description", *description))
+                                            .write_empty()?;
+                                    }
+                                    Ok(())
+                                })?;
+                                Ok(())
+                            })?;
+                    }
+                    Ok(())
+                })?;
             w.create_element("LogCategories").write_inner_content(|w| {
                 for (name, description) in LOG_CATEGORIES {
                     w.create_element("Category")
@@ -230,20 +266,30 @@ fn generate(guid: &str) -> io::Result<String> {
                 .with_attribute(("tolerance", tol.as_str()))
                 .with_attribute(("stepSize", step.as_str()))
                 .write_empty()?;
-            w.create_element("ModelVariables").write_inner_content(|w| {
-                for v in VARIABLES {
-                    write_variable(w, v)?;
-                }
-                Ok(())
-            })?;
-            w.create_element("ModelStructure").write_inner_content(|w| {
-                let outputs: Vec<&Variable> = VARIABLES.iter().filter(|v| v.causality == Causality::Output).collect();
-                w.create_element("Outputs").write_inner_content(|w| write_unknowns(w, &outputs, true))?;
-                let initial: Vec<&Variable> =
-                    outputs.iter().copied().filter(|v| v.initial == Some(Initial::Calculated)).collect();
-                w.create_element("InitialUnknowns").write_inner_content(|w| write_unknowns(w, &initial, false))?;
-                Ok(())
-            })?;
+            w.create_element("ModelVariables")
+                .write_inner_content(|w| {
+                    for v in VARIABLES {
+                        write_variable(w, v)?;
+                    }
+                    Ok(())
+                })?;
+            w.create_element("ModelStructure")
+                .write_inner_content(|w| {
+                    let outputs: Vec<&Variable> = VARIABLES
+                        .iter()
+                        .filter(|v| v.causality == Causality::Output)
+                        .collect();
+                    w.create_element("Outputs")
+                        .write_inner_content(|w| write_unknowns(w, &outputs, true))?;
+                    let initial: Vec<&Variable> = outputs
+                        .iter()
+                        .copied()
+                        .filter(|v| v.initial == Some(Initial::Calculated))
+                        .collect();
+                    w.create_element("InitialUnknowns")
+                        .write_inner_content(|w| write_unknowns(w, &initial, false))?;
+                    Ok(())
+                })?;
             Ok(())
         })?;
     let mut text = String::from_utf8(w.into_inner()).expect("the writer only writes UTF-8");
@@ -264,7 +310,10 @@ fn fnv1a(seed: u64, bytes: &[u8]) -> u64 {
 /// The GUID of this build's interface.
 pub fn guid() -> String {
     let text = generate(GUID_PLACEHOLDER).expect("writing to memory cannot fail");
-    let (a, b) = (fnv1a(0, text.as_bytes()), fnv1a(0x9e37_79b9_7f4a_7c15, text.as_bytes()));
+    let (a, b) = (
+        fnv1a(0, text.as_bytes()),
+        fnv1a(0x9e37_79b9_7f4a_7c15, text.as_bytes()),
+    );
     format!(
         "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
         a >> 32,
@@ -287,7 +336,10 @@ mod tests {
     /// The checked-in copy is what the code generates (run `build/package` to refresh it).
     #[test]
     fn checked_in_model_description_is_current() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/modelDescription/modelDescription.xml");
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/modelDescription/modelDescription.xml"
+        );
         let on_disk = std::fs::read_to_string(path).unwrap_or_default();
         assert!(
             on_disk == model_description(),

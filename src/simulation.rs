@@ -55,7 +55,11 @@ fn embed<const D: usize>(v: &Vector3<f64>) -> Vector<D> {
 
 /// Maps a vector of the model's space back to 3-D (planar: y = 0).
 fn lift<const D: usize>(v: &Vector<D>) -> Vector3<f64> {
-    if D == 2 { Vector3::new(v[0], 0.0, v[1]) } else { Vector3::from_column_slice(v.as_slice()) }
+    if D == 2 {
+        Vector3::new(v[0], 0.0, v[1])
+    } else {
+        Vector3::from_column_slice(v.as_slice())
+    }
 }
 
 /// The chain, its state and its stepper, for one dimension of motion.
@@ -134,7 +138,14 @@ impl<const D: usize> Engine<D> {
             }
         }
         let drift = chain.length_error(&att, &y[..D * n]);
-        Ok(Engine { chain, scratch: y.clone(), acc: vec![0.0; D * n], y, stepper: Dopri5::new(), drift })
+        Ok(Engine {
+            chain,
+            scratch: y.clone(),
+            acc: vec![0.0; D * n],
+            y,
+            stepper: Dopri5::new(),
+            drift,
+        })
     }
 
     fn outputs(&mut self, inputs: &Inputs) -> Outputs {
@@ -158,7 +169,9 @@ impl<const D: usize> Engine<D> {
     }
 
     fn node_positions(&self) -> Vec<Vector3<f64>> {
-        (0..self.chain.links()).map(|k| lift(&crate::physics::chain::node::<D>(&self.y, k))).collect()
+        (0..self.chain.links())
+            .map(|k| lift(&crate::physics::chain::node::<D>(&self.y, k)))
+            .collect()
     }
 
     fn step(&mut self, t: f64, h: f64, inputs: &Inputs, tol: f64) -> Result<(), ModelError> {
@@ -179,8 +192,13 @@ impl<const D: usize> Engine<D> {
         };
         let result = self.stepper.integrate(&mut sys, t, t + h, &mut self.y, tol);
         let t_end = result.map_or_else(|e| e.time(), |()| t + h);
-        self.drift = self.chain.length_error(&att0.advanced(t_end - t), &self.y[..m]);
-        result.map_err(|e| ModelError::StepFailed { time: e.time(), reason: e.to_string() })
+        self.drift = self
+            .chain
+            .length_error(&att0.advanced(t_end - t), &self.y[..m]);
+        result.map_err(|e| ModelError::StepFailed {
+            time: e.time(),
+            reason: e.to_string(),
+        })
     }
 }
 
@@ -218,7 +236,13 @@ impl Simulation {
         } else {
             AnyEngine::Spatial(Engine::new(&params, &inputs)?)
         };
-        Ok(Simulation { params, engine, time: start_time, inputs, cached: None })
+        Ok(Simulation {
+            params,
+            engine,
+            time: start_time,
+            inputs,
+            cached: None,
+        })
     }
 
     /// Current time, s.

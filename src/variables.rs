@@ -188,7 +188,12 @@ const ALL_INPUTS: &[Vr] = &[
     Vr::WinchRate,
 ];
 
-const fn input(vr: Vr, name: &'static str, unit: &'static str, description: &'static str) -> Variable {
+const fn input(
+    vr: Vr,
+    name: &'static str,
+    unit: &'static str,
+    description: &'static str,
+) -> Variable {
     Variable {
         vr,
         name,
@@ -204,7 +209,13 @@ const fn input(vr: Vr, name: &'static str, unit: &'static str, description: &'st
     }
 }
 
-const fn output(vr: Vr, name: &'static str, unit: &'static str, description: &'static str, depends_on: &'static [Vr]) -> Variable {
+const fn output(
+    vr: Vr,
+    name: &'static str,
+    unit: &'static str,
+    description: &'static str,
+    depends_on: &'static [Vr],
+) -> Variable {
     Variable {
         vr,
         name,
@@ -220,7 +231,15 @@ const fn output(vr: Vr, name: &'static str, unit: &'static str, description: &'s
     }
 }
 
-const fn parameter(vr: Vr, name: &'static str, variability: V, unit: Option<&'static str>, min: f64, max: f64, description: &'static str) -> Variable {
+const fn parameter(
+    vr: Vr,
+    name: &'static str,
+    variability: V,
+    unit: Option<&'static str>,
+    min: f64,
+    max: f64,
+    description: &'static str,
+) -> Variable {
     Variable {
         vr,
         name,
@@ -238,29 +257,154 @@ const fn parameter(vr: Vr, name: &'static str, variability: V, unit: Option<&'st
 
 /// Every variable, indexed by value reference.
 pub const VARIABLES: &[Variable] = &[
-    input(Vr::AirshipX, "airship.x", "m", "attachment point position, x"),
-    input(Vr::AirshipY, "airship.y", "m", "attachment point position, y"),
-    input(Vr::AirshipZ, "airship.z", "m", "attachment point altitude above mean sea level"),
-    input(Vr::AirshipVx, "airship.vx", "m/s", "attachment point velocity, x"),
-    input(Vr::AirshipVy, "airship.vy", "m/s", "attachment point velocity, y"),
-    input(Vr::AirshipVz, "airship.vz", "m/s", "attachment point velocity, z"),
-    input(Vr::AirshipAx, "airship.ax", "m/s2", "attachment point acceleration, x"),
-    input(Vr::AirshipAy, "airship.ay", "m/s2", "attachment point acceleration, y"),
-    input(Vr::AirshipAz, "airship.az", "m/s2", "attachment point acceleration, z"),
-    input(Vr::WindVx, "wind.vx", "m/s", "uniform wind (air velocity), x"),
-    input(Vr::WindVy, "wind.vy", "m/s", "uniform wind (air velocity), y"),
-    input(Vr::WindVz, "wind.vz", "m/s", "uniform wind (air velocity), z"),
-    input(Vr::WinchRate, "winch.rate", "m/s", "payout speed, > 0 pays out, < 0 reels in"),
-    output(Vr::BodyX, "body.x", "m", "end body position, x", AIRSHIP_MOTION),
-    output(Vr::BodyY, "body.y", "m", "end body position, y", AIRSHIP_MOTION),
-    output(Vr::BodyZ, "body.z", "m", "end body altitude", AIRSHIP_MOTION),
-    output(Vr::BodyVx, "body.vx", "m/s", "end body velocity, x", AIRSHIP_MOTION),
-    output(Vr::BodyVy, "body.vy", "m/s", "end body velocity, y", AIRSHIP_MOTION),
-    output(Vr::BodyVz, "body.vz", "m/s", "end body velocity, z", AIRSHIP_MOTION),
-    output(Vr::TopFx, "top.fx", "N", "force of the tether on the airship at the attachment, x", ALL_INPUTS),
-    output(Vr::TopFy, "top.fy", "N", "force of the tether on the airship at the attachment, y", ALL_INPUTS),
-    output(Vr::TopFz, "top.fz", "N", "force of the tether on the airship at the attachment, z", ALL_INPUTS),
-    output(Vr::TopTension, "top.tension", "N", "magnitude of the top force", ALL_INPUTS),
+    input(
+        Vr::AirshipX,
+        "airship.x",
+        "m",
+        "attachment point position, x",
+    ),
+    input(
+        Vr::AirshipY,
+        "airship.y",
+        "m",
+        "attachment point position, y",
+    ),
+    input(
+        Vr::AirshipZ,
+        "airship.z",
+        "m",
+        "attachment point altitude above mean sea level",
+    ),
+    input(
+        Vr::AirshipVx,
+        "airship.vx",
+        "m/s",
+        "attachment point velocity, x",
+    ),
+    input(
+        Vr::AirshipVy,
+        "airship.vy",
+        "m/s",
+        "attachment point velocity, y",
+    ),
+    input(
+        Vr::AirshipVz,
+        "airship.vz",
+        "m/s",
+        "attachment point velocity, z",
+    ),
+    input(
+        Vr::AirshipAx,
+        "airship.ax",
+        "m/s2",
+        "attachment point acceleration, x",
+    ),
+    input(
+        Vr::AirshipAy,
+        "airship.ay",
+        "m/s2",
+        "attachment point acceleration, y",
+    ),
+    input(
+        Vr::AirshipAz,
+        "airship.az",
+        "m/s2",
+        "attachment point acceleration, z",
+    ),
+    input(
+        Vr::WindVx,
+        "wind.vx",
+        "m/s",
+        "uniform wind (air velocity), x",
+    ),
+    input(
+        Vr::WindVy,
+        "wind.vy",
+        "m/s",
+        "uniform wind (air velocity), y",
+    ),
+    input(
+        Vr::WindVz,
+        "wind.vz",
+        "m/s",
+        "uniform wind (air velocity), z",
+    ),
+    input(
+        Vr::WinchRate,
+        "winch.rate",
+        "m/s",
+        "payout speed, > 0 pays out, < 0 reels in",
+    ),
+    output(
+        Vr::BodyX,
+        "body.x",
+        "m",
+        "end body position, x",
+        AIRSHIP_MOTION,
+    ),
+    output(
+        Vr::BodyY,
+        "body.y",
+        "m",
+        "end body position, y",
+        AIRSHIP_MOTION,
+    ),
+    output(
+        Vr::BodyZ,
+        "body.z",
+        "m",
+        "end body altitude",
+        AIRSHIP_MOTION,
+    ),
+    output(
+        Vr::BodyVx,
+        "body.vx",
+        "m/s",
+        "end body velocity, x",
+        AIRSHIP_MOTION,
+    ),
+    output(
+        Vr::BodyVy,
+        "body.vy",
+        "m/s",
+        "end body velocity, y",
+        AIRSHIP_MOTION,
+    ),
+    output(
+        Vr::BodyVz,
+        "body.vz",
+        "m/s",
+        "end body velocity, z",
+        AIRSHIP_MOTION,
+    ),
+    output(
+        Vr::TopFx,
+        "top.fx",
+        "N",
+        "force of the tether on the airship at the attachment, x",
+        ALL_INPUTS,
+    ),
+    output(
+        Vr::TopFy,
+        "top.fy",
+        "N",
+        "force of the tether on the airship at the attachment, y",
+        ALL_INPUTS,
+    ),
+    output(
+        Vr::TopFz,
+        "top.fz",
+        "N",
+        "force of the tether on the airship at the attachment, z",
+        ALL_INPUTS,
+    ),
+    output(
+        Vr::TopTension,
+        "top.tension",
+        "N",
+        "magnitude of the top force",
+        ALL_INPUTS,
+    ),
     Variable {
         vr: Vr::TetherLength,
         name: "tether.length",
@@ -274,16 +418,94 @@ pub const VARIABLES: &[Variable] = &[
         description: "deployed (unstretched) length; its start value is the initial length",
         depends_on: &[],
     },
-    output(Vr::TetherMinTension, "tether.min_tension", "N", "smallest link tension; < 0: the rigid model is pushing (slack)", ALL_INPUTS),
-    parameter(Vr::TetherLinearDensity, "tether.linear_density", V::Fixed, Some("kg/m"), 0.0, 1e4, "tether mass per unit length (0.03 kg per 5.5 m, the paper's)"),
-    parameter(Vr::TetherDiameter, "tether.diameter", V::Fixed, Some("m"), 0.0, 10.0, "aerodynamic diameter"),
-    parameter(Vr::TetherCdNormal, "tether.cd_normal", V::Tunable, None, 0.0, 100.0, "cross-flow drag coefficient"),
-    parameter(Vr::TetherCdTangential, "tether.cd_tangential", V::Tunable, None, 0.0, 100.0, "skin-friction coefficient"),
-    parameter(Vr::BodyMass, "body.mass", V::Fixed, Some("kg"), 0.0, 1e7, "end body mass"),
-    parameter(Vr::BodyCdArea, "body.cd_area", V::Tunable, Some("m2"), 0.0, 1e4, "end body drag coefficient times reference area"),
-    parameter(Vr::EnvGravity, "env.gravity", V::Fixed, Some("m/s2"), 0.0, 1e3, "gravitational acceleration, along -z"),
-    parameter(Vr::EnvAirDensity, "env.air_density", V::Tunable, Some("kg/m3"), 0.0, 1e4, "air density when env.atmosphere = constant"),
-    parameter(Vr::SolverTolerance, "solver.tolerance", V::Fixed, None, 1e-12, 1e-2, "relative accuracy target of the internal integration"),
+    output(
+        Vr::TetherMinTension,
+        "tether.min_tension",
+        "N",
+        "smallest link tension; < 0: the rigid model is pushing (slack)",
+        ALL_INPUTS,
+    ),
+    parameter(
+        Vr::TetherLinearDensity,
+        "tether.linear_density",
+        V::Fixed,
+        Some("kg/m"),
+        0.0,
+        1e4,
+        "tether mass per unit length (0.03 kg per 5.5 m, the paper's)",
+    ),
+    parameter(
+        Vr::TetherDiameter,
+        "tether.diameter",
+        V::Fixed,
+        Some("m"),
+        0.0,
+        10.0,
+        "aerodynamic diameter",
+    ),
+    parameter(
+        Vr::TetherCdNormal,
+        "tether.cd_normal",
+        V::Tunable,
+        None,
+        0.0,
+        100.0,
+        "cross-flow drag coefficient",
+    ),
+    parameter(
+        Vr::TetherCdTangential,
+        "tether.cd_tangential",
+        V::Tunable,
+        None,
+        0.0,
+        100.0,
+        "skin-friction coefficient",
+    ),
+    parameter(
+        Vr::BodyMass,
+        "body.mass",
+        V::Fixed,
+        Some("kg"),
+        0.0,
+        1e7,
+        "end body mass",
+    ),
+    parameter(
+        Vr::BodyCdArea,
+        "body.cd_area",
+        V::Tunable,
+        Some("m2"),
+        0.0,
+        1e4,
+        "end body drag coefficient times reference area",
+    ),
+    parameter(
+        Vr::EnvGravity,
+        "env.gravity",
+        V::Fixed,
+        Some("m/s2"),
+        0.0,
+        1e3,
+        "gravitational acceleration, along -z",
+    ),
+    parameter(
+        Vr::EnvAirDensity,
+        "env.air_density",
+        V::Tunable,
+        Some("kg/m3"),
+        0.0,
+        1e4,
+        "air density when env.atmosphere = constant",
+    ),
+    parameter(
+        Vr::SolverTolerance,
+        "solver.tolerance",
+        V::Fixed,
+        None,
+        1e-12,
+        1e-2,
+        "relative accuracy target of the internal integration",
+    ),
     Variable {
         vr: Vr::TetherSegments,
         name: "tether.segments",
@@ -416,7 +638,13 @@ mod tests {
     fn dependencies_are_inputs() {
         for v in VARIABLES {
             for d in v.depends_on {
-                assert_eq!(d.info().causality, C::Input, "{} depends on {}", v.name, d.info().name);
+                assert_eq!(
+                    d.info().causality,
+                    C::Input,
+                    "{} depends on {}",
+                    v.name,
+                    d.info().name
+                );
             }
         }
     }

@@ -13,7 +13,6 @@ use tether::physics::equilibrium;
 use tether::physics::kane::PlanarKane;
 
 const G: f64 = 9.80665;
-const EPS: f64 = f64::EPSILON;
 
 // ---------------------------------------------------------------------------------------------
 // Helpers
@@ -79,7 +78,11 @@ fn draggy(linear_density: f64, body_mass: f64, atmosphere: Atmosphere) -> ChainP
 }
 
 /// Flat state slices of a chain whose link k has direction `dirs[k]`, hanging from `att`.
-fn state_from_dirs<const D: usize>(chain: &Chain<D>, att: &Attachment<D>, dirs: &[Vector<D>]) -> Vec<f64> {
+fn state_from_dirs<const D: usize>(
+    chain: &Chain<D>,
+    att: &Attachment<D>,
+    dirs: &[Vector<D>],
+) -> Vec<f64> {
     let mut pos = vec![0.0; D * chain.links()];
     let mut r = att.position;
     for (k, e) in dirs.iter().enumerate() {
@@ -155,7 +158,9 @@ impl<const D: usize, A: Fn(f64) -> Attachment<D>> System for Driven<'_, D, A> {
         s[m..2 * m].iter_mut().for_each(|x| *x = self.vel_scale);
         s[2 * m] = self.energy_scale;
         s[2 * m + 1] = self.energy_scale;
-        s[2 * m + 2..].iter_mut().for_each(|x| *x = self.momentum_scale);
+        s[2 * m + 2..]
+            .iter_mut()
+            .for_each(|x| *x = self.momentum_scale);
     }
 }
 
@@ -198,7 +203,12 @@ fn hanging_omega_squared(chain: &mut Chain<2>) -> Vec<f64> {
     let mut vel = vec![0.0; 2 * n];
     equilibrium::hanging(chain, &att, &mut pos, &mut vel);
     let wind = Vector2::zeros();
-    let eps = 1e-5 * chain.lengths().iter().copied().fold(f64::INFINITY, f64::min);
+    let eps = 1e-5
+        * chain
+            .lengths()
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
     let mut jac = DMatrix::<f64>::zeros(n, n);
     let (mut acc_plus, mut acc_minus) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
     for j in 0..n {
@@ -214,7 +224,10 @@ fn hanging_omega_squared(chain: &mut Chain<2>) -> Vec<f64> {
     let m = &chain.masses()[1..];
     let sym = DMatrix::<f64>::from_fn(n, n, |i, j| jac[(i, j)] * (m[i] / m[j]).sqrt());
     let asym = (&sym - sym.transpose()).amax() / sym.amax();
-    assert!(asym < 1e-8, "the linearized stiffness is not symmetric: {asym:e}");
+    assert!(
+        asym < 1e-8,
+        "the linearized stiffness is not symmetric: {asym:e}"
+    );
     let sym = (&sym + sym.transpose()) * 0.5;
     let mut w2: Vec<f64> = sym.symmetric_eigen().eigenvalues.iter().copied().collect();
     w2.sort_by(f64::total_cmp);
@@ -226,7 +239,12 @@ fn hanging_omega_squared(chain: &mut Chain<2>) -> Vec<f64> {
 fn laguerre(n: usize, x: f64) -> (f64, f64) {
     let (mut prev, mut cur) = (0.0, 1.0); // L_{-1} (unused), L_0
     for k in 0..n {
-        let next = ((2 * k + 1) as f64 - x) * cur / (k + 1) as f64 - if k > 0 { k as f64 * prev / (k + 1) as f64 } else { 0.0 };
+        let next = ((2 * k + 1) as f64 - x) * cur / (k + 1) as f64
+            - if k > 0 {
+                k as f64 * prev / (k + 1) as f64
+            } else {
+                0.0
+            };
         prev = cur;
         cur = next;
     }
@@ -247,7 +265,12 @@ fn laguerre_roots(n: usize) -> Vec<f64> {
             0.0
         }
     });
-    let mut roots: Vec<f64> = jacobi.symmetric_eigen().eigenvalues.iter().copied().collect();
+    let mut roots: Vec<f64> = jacobi
+        .symmetric_eigen()
+        .eigenvalues
+        .iter()
+        .copied()
+        .collect();
     roots.sort_by(f64::total_cmp);
     for x in roots.iter_mut() {
         let start = *x;
@@ -255,7 +278,10 @@ fn laguerre_roots(n: usize) -> Vec<f64> {
             let (p, dp) = laguerre(n, *x);
             *x -= p / dp;
         }
-        assert!((*x - start).abs() < 1e-10 * start, "Golub-Welsch {start} vs Newton {x}");
+        assert!(
+            (*x - start).abs() < 1e-10 * start,
+            "Golub-Welsch {start} vs Newton {x}"
+        );
         let (p, dp) = laguerre(n, *x);
         assert!((p / dp).abs() < 1e-13 * *x, "L_{n}({x}) = {p}");
     }
@@ -278,7 +304,11 @@ fn fast_solver_matches_dense_kane_on_random_planar_states() {
         let n = 1 + case % 12;
         let nominal = rng.range(0.5, 5.0);
         let lengths: Vec<f64> = (0..n).map(|_| nominal * rng.range(0.3, 2.0)).collect();
-        let atmosphere = if case % 2 == 0 { Atmosphere::Isa } else { Atmosphere::Constant(rng.range(0.5, 1.3)) };
+        let atmosphere = if case % 2 == 0 {
+            Atmosphere::Isa
+        } else {
+            Atmosphere::Constant(rng.range(0.5, 1.3))
+        };
         let props = draggy(rng.range(0.01, 1.0), rng.range(0.0, 20.0), atmosphere);
         let mut chain = Chain::<2>::new(props, lengths.clone());
         // Three families: near hanging, moderate, and anywhere (folded chains included).
@@ -286,7 +316,9 @@ fn fast_solver_matches_dense_kane_on_random_planar_states() {
         let omega = (G / nominal).sqrt();
         let kane = PlanarKane {
             theta: (0..n).map(|_| rng.range(-spread, spread)).collect(),
-            theta_dot: (0..n).map(|_| rng.range(-2.0, 2.0) * omega * spread.min(1.0)).collect(),
+            theta_dot: (0..n)
+                .map(|_| rng.range(-2.0, 2.0) * omega * spread.min(1.0))
+                .collect(),
             length: lengths.clone(),
             length_dot: vec![0.0; n],
             length_ddot: vec![0.0; n],
@@ -344,13 +376,21 @@ fn fast_solver_matches_dense_kane_on_random_planar_states() {
         // cond(M) up to ~1e5) loses about log10(cond) digits, the Thomas solve only O(n eps).
         // 1e-9 of the scale leaves a margin of ~100 over that worst case.
         let (rel_acc, rel_t) = (err_acc / scale_acc, err_t / scale_t);
-        assert!(rel_acc < 1e-9, "case {case} (n = {n}, spread {spread}): theta'' error {rel_acc:e}");
-        assert!(rel_t < 1e-9, "case {case} (n = {n}, spread {spread}): tension error {rel_t:e}");
+        assert!(
+            rel_acc < 1e-9,
+            "case {case} (n = {n}, spread {spread}): theta'' error {rel_acc:e}"
+        );
+        assert!(
+            rel_t < 1e-9,
+            "case {case} (n = {n}, spread {spread}): tension error {rel_t:e}"
+        );
         worst_acc = worst_acc.max(rel_acc);
         worst_tension = worst_tension.max(rel_t);
         cases += 1;
     }
-    println!("dense Kane vs O(n), {cases} states: theta'' rel err {worst_acc:.2e}, tension rel err {worst_tension:.2e}");
+    println!(
+        "dense Kane vs O(n), {cases} states: theta'' rel err {worst_acc:.2e}, tension rel err {worst_tension:.2e}"
+    );
 }
 
 /// The node forces the solver uses are gravity plus the spec's drag formula (ISA density).
@@ -378,8 +418,20 @@ fn node_forces_match_spec_gravity_and_drag() {
         // Independent evaluation of the spec's loads.
         let m = chain.masses().to_vec();
         let mut f: Vec<Vector3<f64>> = m.iter().map(|mi| Vector3::new(0.0, 0.0, -G * mi)).collect();
-        let r = |i: usize| if i == 0 { att.position } else { node::<3>(&pos, i - 1) };
-        let v = |i: usize| if i == 0 { att.velocity } else { node::<3>(&vel, i - 1) };
+        let r = |i: usize| {
+            if i == 0 {
+                att.position
+            } else {
+                node::<3>(&pos, i - 1)
+            }
+        };
+        let v = |i: usize| {
+            if i == 0 {
+                att.velocity
+            } else {
+                node::<3>(&vel, i - 1)
+            }
+        };
         for k in 1..=n {
             let e = (r(k) - r(k - 1)).normalize();
             let rho = 0.5 * (isa_density(r(k - 1).z) + isa_density(r(k).z));
@@ -388,7 +440,14 @@ fn node_forces_match_spec_gravity_and_drag() {
             let v_n = v_rel - v_t;
             let l = lengths[k - 1];
             let load = v_n * (0.5 * rho * props.cd_normal * props.diameter * l * v_n.norm())
-                + v_t * (0.5 * rho * props.cd_tangential * std::f64::consts::PI * props.diameter * l * v_t.norm());
+                + v_t
+                    * (0.5
+                        * rho
+                        * props.cd_tangential
+                        * std::f64::consts::PI
+                        * props.diameter
+                        * l
+                        * v_t.norm());
             f[k - 1] += load * 0.5;
             f[k] += load * 0.5;
         }
@@ -398,7 +457,11 @@ fn node_forces_match_spec_gravity_and_drag() {
         for (i, fi) in f.iter().enumerate() {
             let err = (chain.forces()[i] - fi).norm() / scale;
             // The same formula evaluated in a different order: a few ulps of the largest load.
-            assert!(err < 1e-13, "case {case}, node {i}: {:?} vs {fi:?} ({err:e})", chain.forces()[i]);
+            assert!(
+                err < 1e-13,
+                "case {case}, node {i}: {:?} vs {fi:?} ({err:e})",
+                chain.forces()[i]
+            );
             worst = worst.max(err);
         }
     }
@@ -428,9 +491,16 @@ fn check_static_hang<const D: usize>(rng: &mut Rng) -> f64 {
         let expected = up::<D>() * (-weight);
         let err = (chain.top_force(&att) - expected).norm() / weight;
         // Sums of n positive terms: rounding ~ n eps relative; 1e-12 covers n = 50.
-        assert!(err < 1e-12, "D = {D}, n = {n}: top force {:?} vs {expected:?}", chain.top_force(&att));
+        assert!(
+            err < 1e-12,
+            "D = {D}, n = {n}: top force {:?} vs {expected:?}",
+            chain.top_force(&att)
+        );
         let accel = acc.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
-        assert!(accel < 1e-12 * G, "D = {D}, n = {n}: hanging chain accelerates, |a| = {accel:e}");
+        assert!(
+            accel < 1e-12 * G,
+            "D = {D}, n = {n}: hanging chain accelerates, |a| = {accel:e}"
+        );
         worst = worst.max(err);
     }
     worst
@@ -509,13 +579,25 @@ fn zero_crossings<T>(
 fn pendulum_period(l: f64, theta0: f64, tol: f64) -> f64 {
     let chain = Chain::<2>::new(vacuum(0.0, 2.5), vec![l]);
     let att = Attachment::at_rest(Vector2::zeros());
-    let y0 = vec![l * theta0.sin(), -l * theta0.cos(), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    // [x, z, x', z', W_top, W_air, J_x, J_z]
+    let y0 = vec![
+        l * theta0.sin(),
+        -l * theta0.cos(),
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+    ];
     let t0 = 2.0 * std::f64::consts::PI * (l / G).sqrt();
     let advance = |y: &Vec<f64>, tau: f64| {
         let mut c = chain.clone();
         let mut sys = driven(&mut c, |_| att, Vector2::zeros(), 0.0);
         let mut y = y.clone();
-        Dopri5::new().integrate(&mut sys, 0.0, tau, &mut y, tol).expect("pendulum integrates");
+        Dopri5::new()
+            .integrate(&mut sys, 0.0, tau, &mut y, tol)
+            .expect("pendulum integrates");
         y
     };
     // x of the mass crosses zero at T/4, 3T/4, ...: 8 crossings span 3.5 periods.
@@ -543,9 +625,14 @@ fn single_link_small_amplitude_period_is_two_pi_sqrt_l_over_g() {
     // 11 theta0^4/3072 = 4e-15). With that correction the remaining error is the integration
     // error of the crossing times (tolerance 1e-12 over ~4 periods), so 1e-10 is a safe bound.
     let corrected = rel - theta0 * theta0 / 16.0;
-    println!("pendulum theta0 = {theta0}: T/T0 - 1 = {rel:.3e}, after theta0^2/16 correction {corrected:.2e}");
+    println!(
+        "pendulum theta0 = {theta0}: T/T0 - 1 = {rel:.3e}, after theta0^2/16 correction {corrected:.2e}"
+    );
     assert!(rel.abs() < 1e-7, "period {period} vs {t0}");
-    assert!(corrected.abs() < 1e-10, "period {period} vs {t0}: {corrected:e} beyond the amplitude correction");
+    assert!(
+        corrected.abs() < 1e-10,
+        "period {period} vs {t0}: {corrected:e} beyond the amplitude correction"
+    );
 }
 
 /// One massless link with an end mass, large amplitude: the exact (elliptic-integral) period.
@@ -557,7 +644,10 @@ fn single_link_large_amplitude_period_matches_elliptic_integral() {
         let rel = period / exact - 1.0;
         println!("pendulum theta0 = {theta0}: T/T_exact - 1 = {rel:.2e}");
         // The same integration error bound as for the small amplitude (tolerance 1e-12).
-        assert!(rel.abs() < 1e-10, "theta0 = {theta0}: period {period} vs exact {exact}");
+        assert!(
+            rel.abs() < 1e-10,
+            "theta0 = {theta0}: period {period} vs exact {exact}"
+        );
     }
 }
 
@@ -574,7 +664,10 @@ fn equal_mass_chain_frequencies_are_laguerre_roots() {
         // Body mass = half a segment: every free node then has the mass mu l.
         let mut chain = Chain::<2>::new(vacuum(mu, 0.5 * mu * l), vec![l; n]);
         let m = chain.masses();
-        assert!(m[1..].iter().all(|&mi| (mi - mu * l).abs() < 1e-15), "unequal node masses {m:?}");
+        assert!(
+            m[1..].iter().all(|&mi| (mi - mu * l).abs() < 1e-15),
+            "unequal node masses {m:?}"
+        );
         let w2 = hanging_omega_squared(&mut chain);
         let roots = laguerre_roots(n);
         for (k, (w, x)) in w2.iter().zip(&roots).enumerate() {
@@ -582,7 +675,11 @@ fn equal_mass_chain_frequencies_are_laguerre_roots() {
             let rel = (got - x).abs() / x;
             // FD truncation ~(1e-5)^2 and round-off ~1e-16 * n / 1e-5 per entry: ~1e-10;
             // 1e-7 leaves room for the growth of both with n.
-            assert!(rel < 1e-7, "n = {n}, mode {}: omega^2 l/g = {got} vs Laguerre root {x}", k + 1);
+            assert!(
+                rel < 1e-7,
+                "n = {n}, mode {}: omega^2 l/g = {got} vs Laguerre root {x}",
+                k + 1
+            );
             worst = worst.max(rel);
         }
     }
@@ -608,9 +705,16 @@ fn heavy_chain_frequencies_converge_to_bessel_zeros() {
                 let got = w2[k].sqrt() * (length / G).sqrt();
                 errors[k] = (got - 0.5 * J0[k]).abs() / (0.5 * J0[k]);
                 // Discretization error is O(1/n) (about 1/(4n) for equal masses).
-                assert!(errors[k] < previous[k], "body {body_fraction}, n = {n}, mode {}: error grew", k + 1);
+                assert!(
+                    errors[k] < previous[k],
+                    "body {body_fraction}, n = {n}, mode {}: error grew",
+                    k + 1
+                );
             }
-            println!("continuum, body {body_fraction} segment, n = {n}: rel errors {:.2e} {:.2e} {:.2e}", errors[0], errors[1], errors[2]);
+            println!(
+                "continuum, body {body_fraction} segment, n = {n}: rel errors {:.2e} {:.2e} {:.2e}",
+                errors[0], errors[1], errors[2]
+            );
             if n == 200 {
                 // Expected ~1/(4n) = 1.25e-3; the spec's 1 % is a loose upper bound.
                 assert!(errors.iter().all(|&e| e < 0.01), "n = 200: {errors:?}");
@@ -628,7 +732,15 @@ fn heavy_chain_frequencies_converge_to_bessel_zeros() {
 /// to tol times the scale of each component, which changes E = sum m (v^2/2 + g z) by at most
 /// M (g pos_scale + sqrt(D) v_max vel_scale) tol; the projections move the state by less than
 /// the local error. Summed over the accepted steps.
-fn energy_error_bound(mass: f64, pos_scale: f64, vel_scale: f64, v_max: f64, d: usize, tol: f64, steps: u64) -> f64 {
+fn energy_error_bound(
+    mass: f64,
+    pos_scale: f64,
+    vel_scale: f64,
+    v_max: f64,
+    d: usize,
+    tol: f64,
+    steps: u64,
+) -> f64 {
     steps as f64 * tol * mass * (G * pos_scale + (d as f64).sqrt() * v_max * vel_scale)
 }
 
@@ -671,21 +783,37 @@ fn energy_is_conserved_with_fixed_top_and_no_drag() {
         (pos_scale, vel_scale) = (sys.pos_scale, sys.vel_scale);
         for step in 0..200 {
             let t = 0.1 * step as f64;
-            stepper.integrate(&mut sys, t, t + 0.1, &mut y, tol).expect("swing integrates");
+            stepper
+                .integrate(&mut sys, t, t + 0.1, &mut y, tol)
+                .expect("swing integrates");
             worst = worst.max((energy(&c2, &y) - e0).abs());
             v_max = v_max.max(y[3 * n..6 * n].iter().fold(0.0, |a: f64, x| a.max(x.abs())));
         }
     }
     let swing = e0 - e_min;
-    let bound = energy_error_bound(mass, pos_scale, vel_scale, v_max, 3, tol, stepper.stats.accepted);
+    let bound = energy_error_bound(
+        mass,
+        pos_scale,
+        vel_scale,
+        v_max,
+        3,
+        tol,
+        stepper.stats.accepted,
+    );
     println!(
         "fixed top, 20 s swing: |E - E0| max {worst:.2e} J = {:.2e} of the swing energy {swing:.2} J \
          (bound {bound:.2e} J, {} steps)",
         worst / swing,
         stepper.stats.accepted
     );
-    assert!(worst < bound, "energy drift {worst:e} J beyond the error-control bound {bound:e} J");
-    assert!(worst < 1e-6 * swing, "energy drift {worst:e} J of a {swing} J swing");
+    assert!(
+        worst < bound,
+        "energy drift {worst:e} J beyond the error-control bound {bound:e} J"
+    );
+    assert!(
+        worst < 1e-6 * swing,
+        "energy drift {worst:e} J of a {swing} J swing"
+    );
 }
 
 /// Sinusoidal 3-D motion of the attachment point at time t.
@@ -693,8 +821,16 @@ fn shaken(t: f64) -> Attachment<3> {
     let (w1, w2) = (1.3, 0.7);
     let (ax, ay, az) = (2.0, 1.0, 1.5);
     Attachment {
-        position: Vector3::new(ax * (w1 * t).sin(), ay * (w2 * t).sin(), 100.0 + az * (1.0 - (w1 * t).cos())),
-        velocity: Vector3::new(ax * w1 * (w1 * t).cos(), ay * w2 * (w2 * t).cos(), az * w1 * (w1 * t).sin()),
+        position: Vector3::new(
+            ax * (w1 * t).sin(),
+            ay * (w2 * t).sin(),
+            100.0 + az * (1.0 - (w1 * t).cos()),
+        ),
+        velocity: Vector3::new(
+            ax * w1 * (w1 * t).cos(),
+            ay * w2 * (w2 * t).cos(),
+            az * w1 * (w1 * t).sin(),
+        ),
         acceleration: Vector3::new(
             -ax * w1 * w1 * (w1 * t).sin(),
             -ay * w2 * w2 * (w2 * t).sin(),
@@ -707,7 +843,11 @@ fn shaken(t: f64) -> Attachment<3> {
 /// E(t) - E(0) = W_top + W_air at every 0.1 s, E including node 0; returns (worst error, max |W_top|, max |W_air|).
 fn check_moving_top_energy(wind: Vector3<f64>, with_drag: bool) -> (f64, f64, f64) {
     let n = 8;
-    let props = if with_drag { draggy(0.2, 1.0, Atmosphere::Isa) } else { vacuum(0.2, 1.0) };
+    let props = if with_drag {
+        draggy(0.2, 1.0, Atmosphere::Isa)
+    } else {
+        vacuum(0.2, 1.0)
+    };
     let mut chain = Chain::<3>::new(props, vec![1.25; n]);
     let att0 = shaken(0.0);
     let mut y = vec![0.0; 6 * n + 5];
@@ -715,7 +855,9 @@ fn check_moving_top_energy(wind: Vector3<f64>, with_drag: bool) -> (f64, f64, f6
         let (p, v) = y[..6 * n].split_at_mut(3 * n);
         equilibrium::hanging(&chain, &att0, p, v);
     }
-    let total = |c: &Chain<3>, y: &[f64], t: f64| c.energy(&y[..3 * n], &y[3 * n..6 * n]) + node0_energy(c, &shaken(t));
+    let total = |c: &Chain<3>, y: &[f64], t: f64| {
+        c.energy(&y[..3 * n], &y[3 * n..6 * n]) + node0_energy(c, &shaken(t))
+    };
     let e0 = total(&chain, &y, 0.0);
     let mass: f64 = chain.masses().iter().sum();
     let tol = 1e-10;
@@ -726,7 +868,9 @@ fn check_moving_top_energy(wind: Vector3<f64>, with_drag: bool) -> (f64, f64, f6
     let (pos_scale, vel_scale, energy_scale) = (sys.pos_scale, sys.vel_scale, sys.energy_scale);
     for step in 0..200 {
         let t = 0.1 * step as f64;
-        stepper.integrate(&mut sys, t, t + 0.1, &mut y, tol).expect("shaken chain integrates");
+        stepper
+            .integrate(&mut sys, t, t + 0.1, &mut y, tol)
+            .expect("shaken chain integrates");
         let balance = total(&c2, &y, t + 0.1) - e0 - y[6 * n] - y[6 * n + 1];
         worst = worst.max(balance.abs());
         w_top = w_top.max(y[6 * n].abs());
@@ -735,8 +879,12 @@ fn check_moving_top_energy(wind: Vector3<f64>, with_drag: bool) -> (f64, f64, f6
     }
     // The error-control bound on E plus that on the two integrated works (tol * energy_scale per step each).
     let steps = stepper.stats.accepted;
-    let bound = energy_error_bound(mass, pos_scale, vel_scale, v_max, 3, tol, steps) + 2.0 * steps as f64 * tol * energy_scale;
-    assert!(worst < bound, "drag {with_drag}: energy balance off by {worst:e} J (bound {bound:e} J)");
+    let bound = energy_error_bound(mass, pos_scale, vel_scale, v_max, 3, tol, steps)
+        + 2.0 * steps as f64 * tol * energy_scale;
+    assert!(
+        worst < bound,
+        "drag {with_drag}: energy balance off by {worst:e} J (bound {bound:e} J)"
+    );
     println!(
         "moving top, drag {with_drag}: |dE - W_top - W_air| max {worst:.2e} J, max |W_top| {w_top:.2} J, \
          max |W_air| {w_air:.2} J (bound {bound:.1e} J, {steps} steps)"
@@ -749,17 +897,29 @@ fn check_moving_top_energy(wind: Vector3<f64>, with_drag: bool) -> (f64, f64, f6
 fn energy_change_equals_top_force_work_with_moving_top() {
     let (worst, w_top, w_air) = check_moving_top_energy(Vector3::zeros(), false);
     assert!(w_air == 0.0, "air work {w_air} without drag");
-    assert!(w_top > 1.0, "the test is void: the top did no work ({w_top} J)");
+    assert!(
+        w_top > 1.0,
+        "the test is void: the top did no work ({w_top} J)"
+    );
     // Far tighter than the bound in practice; require at least 1e-7 of the work exchanged.
-    assert!(worst < 1e-7 * w_top, "energy balance {worst:e} J vs work {w_top} J");
+    assert!(
+        worst < 1e-7 * w_top,
+        "energy balance {worst:e} J vs work {w_top} J"
+    );
 }
 
 /// Moving top with drag and wind: energy change equals top-force work plus the work of the air loads.
 #[test]
 fn energy_change_equals_top_and_air_work_with_drag() {
     let (worst, w_top, w_air) = check_moving_top_energy(Vector3::new(4.0, -3.0, 0.0), true);
-    assert!(w_top > 1.0 && w_air > 1.0, "the test is void: W_top {w_top} J, W_air {w_air} J");
-    assert!(worst < 1e-7 * w_top.max(w_air), "energy balance {worst:e} J vs works {w_top} J, {w_air} J");
+    assert!(
+        w_top > 1.0 && w_air > 1.0,
+        "the test is void: W_top {w_top} J, W_air {w_air} J"
+    );
+    assert!(
+        worst < 1e-7 * w_top.max(w_air),
+        "energy balance {worst:e} J vs works {w_top} J, {w_air} J"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -775,7 +935,11 @@ fn check_momentum_identity<const D: usize>(rng: &mut Rng) -> f64 {
         let mut chain = Chain::<D>::new(props, lengths);
         let mut p0 = rng.vector::<D>(50.0);
         p0[D - 1] = rng.range(500.0, 4000.0);
-        let att = Attachment { position: p0, velocity: rng.vector::<D>(20.0), acceleration: rng.vector::<D>(3.0) };
+        let att = Attachment {
+            position: p0,
+            velocity: rng.vector::<D>(20.0),
+            acceleration: rng.vector::<D>(3.0),
+        };
         let wind = rng.vector::<D>(15.0);
         let dirs: Vec<Vector<D>> = (0..n).map(|_| rng.unit::<D>()).collect();
         let mut pos = state_from_dirs(&chain, &att, &dirs);
@@ -794,7 +958,11 @@ fn check_momentum_identity<const D: usize>(rng: &mut Rng) -> f64 {
         }
         let err = (chain.top_force(&att) - expected).norm() / scale;
         // An exact identity of the link forces (they telescope); only summation round-off.
-        assert!(err < 1e-13, "D = {D}, case {case}: top force {:?} vs {expected:?}", chain.top_force(&att));
+        assert!(
+            err < 1e-13,
+            "D = {D}, case {case}: top force {:?} vs {expected:?}",
+            chain.top_force(&att)
+        );
         worst = worst.max(err);
     }
     worst
@@ -819,7 +987,9 @@ fn momentum_change_equals_impulse_of_loads_less_top_force() {
         let (p, v) = y[..6 * n].split_at_mut(3 * n);
         equilibrium::hanging(&chain, &shaken(0.0), p, v);
     }
-    let momentum = |c: &Chain<3>, y: &[f64], t: f64| c.momentum(&y[3 * n..6 * n]) + shaken(t).velocity * c.masses()[0];
+    let momentum = |c: &Chain<3>, y: &[f64], t: f64| {
+        c.momentum(&y[3 * n..6 * n]) + shaken(t).velocity * c.masses()[0]
+    };
     let p_start = momentum(&chain, &y, 0.0);
     let tol = 1e-10;
     let mut stepper = Dopri5::new();
@@ -829,7 +999,9 @@ fn momentum_change_equals_impulse_of_loads_less_top_force() {
     let (mut worst, mut largest): (f64, f64) = (0.0, 0.0);
     for step in 0..100 {
         let t = 0.1 * step as f64;
-        stepper.integrate(&mut sys, t, t + 0.1, &mut y, tol).expect("shaken chain integrates");
+        stepper
+            .integrate(&mut sys, t, t + 0.1, &mut y, tol)
+            .expect("shaken chain integrates");
         let impulse = Vector3::from_column_slice(&y[6 * n + 2..]);
         let change = momentum(&c2, &y, t + 0.1) - p_start;
         worst = worst.max((change - impulse).norm());
@@ -839,9 +1011,14 @@ fn momentum_change_equals_impulse_of_loads_less_top_force() {
     // the velocity projections (which exchange an impulse of the size of the local error with
     // the attachment) and round-off: bounded by steps * tol * momentum scale.
     let bound = stepper.stats.accepted as f64 * tol * momentum_scale * 3.0;
-    println!("momentum balance over 10 s: max |dP - J| {worst:.2e} N s, max |J| {largest:.2} N s (bound {bound:.1e})");
+    println!(
+        "momentum balance over 10 s: max |dP - J| {worst:.2e} N s, max |J| {largest:.2} N s (bound {bound:.1e})"
+    );
     assert!(largest > 1.0, "the test is void: impulse {largest}");
-    assert!(worst < bound, "momentum change off the impulse by {worst:e} N s");
+    assert!(
+        worst < bound,
+        "momentum change off the impulse by {worst:e} N s"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -857,10 +1034,15 @@ fn check_straight_under_acceleration<const D: usize>(accel: Vector<D>) -> (f64, 
     p0[D - 1] = 800.0;
     let mut v0 = Vector::<D>::zeros();
     v0[0] = 25.0;
-    let att = Attachment { position: p0, velocity: v0, acceleration: accel };
+    let att = Attachment {
+        position: p0,
+        velocity: v0,
+        acceleration: accel,
+    };
     let mut pos = vec![0.0; D * n];
     let mut vel = vec![0.0; D * n];
-    equilibrium::solve(&chain, &att, &Vector::<D>::zeros(), &mut pos, &mut vel).expect("steady shape");
+    equilibrium::solve(&chain, &att, &Vector::<D>::zeros(), &mut pos, &mut vel)
+        .expect("steady shape");
     let apparent = chain.gravity() - accel;
     let dir = apparent.normalize();
     let mut prev = p0;
@@ -873,7 +1055,10 @@ fn check_straight_under_acceleration<const D: usize>(accel: Vector<D>) -> (f64, 
     }
     // Unit vectors from differences of coordinates of size ~1e3 m over links of ~1 m:
     // rounding ~ 1e3 eps / 1 m ~ 1e-13.
-    assert!(worst_dir < 1e-12, "D = {D}: chain not straight along g - a ({worst_dir:e})");
+    assert!(
+        worst_dir < 1e-12,
+        "D = {D}: chain not straight along g - a ({worst_dir:e})"
+    );
     let mut acc = vec![0.0; D * n];
     chain.evaluate(&att, &Vector::<D>::zeros(), &pos, &vel, &mut acc);
     let mut worst_acc: f64 = 0.0;
@@ -883,18 +1068,30 @@ fn check_straight_under_acceleration<const D: usize>(accel: Vector<D>) -> (f64, 
     let worst_acc = worst_acc / apparent.norm();
     // Round-off in the tension solve (tensions up to M |g - a| with n = 40 links) divided by
     // the node masses: ~n^2 eps relative; 1e-11 bounds it.
-    assert!(worst_acc < 1e-11, "D = {D}: node accelerations differ from a by {worst_acc:e} |g - a|");
+    assert!(
+        worst_acc < 1e-11,
+        "D = {D}: node accelerations differ from a by {worst_acc:e} |g - a|"
+    );
     // Tensions T_k = |g - a| sum_{i>=k} m_i, and the top force M_total (g - a).
     let m = chain.masses();
     let mut below = 0.0;
     for k in (0..n).rev() {
         below += m[k + 1];
         let t = below * apparent.norm();
-        assert!((chain.tensions()[k] - t).abs() < 1e-12 * t, "D = {D}, link {}: T {} vs {t}", k + 1, chain.tensions()[k]);
+        assert!(
+            (chain.tensions()[k] - t).abs() < 1e-12 * t,
+            "D = {D}, link {}: T {} vs {t}",
+            k + 1,
+            chain.tensions()[k]
+        );
     }
     let expected = apparent * m.iter().sum::<f64>();
     let err = (chain.top_force(&att) - expected).norm() / expected.norm();
-    assert!(err < 1e-12, "D = {D}: top force {:?} vs {expected:?}", chain.top_force(&att));
+    assert!(
+        err < 1e-12,
+        "D = {D}: top force {:?} vs {expected:?}",
+        chain.top_force(&att)
+    );
     (worst_dir, worst_acc)
 }
 
@@ -903,7 +1100,9 @@ fn check_straight_under_acceleration<const D: usize>(accel: Vector<D>) -> (f64, 
 fn steady_chain_under_constant_acceleration_is_straight_along_g_minus_a() {
     let (d3, a3) = check_straight_under_acceleration::<3>(Vector3::new(1.5, -0.7, 0.8));
     let (d2, a2) = check_straight_under_acceleration::<2>(Vector2::new(-2.5, -1.2));
-    println!("straight along g - a: direction err {d3:.1e} / {d2:.1e}, acceleration residual {a3:.1e} / {a2:.1e} (spatial / planar)");
+    println!(
+        "straight along g - a: direction err {d3:.1e} / {d2:.1e}, acceleration residual {a3:.1e} / {a2:.1e} (spatial / planar)"
+    );
 }
 
 fn check_equilibrium_is_steady<const D: usize>(att: Attachment<D>, wind: Vector<D>) -> f64 {
@@ -922,15 +1121,23 @@ fn check_equilibrium_is_steady<const D: usize>(att: Attachment<D>, wind: Vector<
         worst = worst.max((node::<D>(&acc, k) - att.acceleration).norm());
     }
     // The shape must be visibly non-trivial (drag deflects the tether far from vertical).
-    let tilt = (node::<D>(&pos, n - 1) - att.position).normalize().dot(&(-up::<D>()));
-    assert!(tilt < 0.99, "the drag barely deflects the chain: cos(tilt) = {tilt}");
+    let tilt = (node::<D>(&pos, n - 1) - att.position)
+        .normalize()
+        .dot(&(-up::<D>()));
+    assert!(
+        tilt < 0.99,
+        "the drag barely deflects the chain: cos(tilt) = {tilt}"
+    );
     let worst = worst / G;
     // The equilibrium's direction fixed points converge to 1e-15 and the altitudes to 1e-9 m
     // (ISA density changes by ~1e-4 per metre, so ~1e-13 relative in the loads); with node
     // masses of 0.03 kg against tensions of ~200 N, a relative force error delta moves the
     // accelerations by ~delta * 200 N / 0.03 kg. The bound 1e-8 g corresponds to force
     // residuals of ~1e-12 of the tension.
-    assert!(worst < 1e-8, "D = {D}: node accelerations of the steady shape differ from a_0 by {worst:e} g");
+    assert!(
+        worst < 1e-8,
+        "D = {D}: node accelerations of the steady shape differ from a_0 by {worst:e} g"
+    );
     worst
 }
 

@@ -9,14 +9,18 @@ use std::ffi::CStr;
 use std::os::raw::c_char;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use super::instance::{FmiResult, Failure, Instance, Snapshot, State, mask};
+use super::instance::{Failure, FmiResult, Instance, Snapshot, State, mask};
 use super::logger::Logger;
 use super::types::*;
 use crate::model_description::guid;
 
 /// Turns an operation's result into a status: logs failures, moves to Error or Fatal on
 /// those statuses.
-fn finish(instance: &mut Instance, function: &str, result: std::thread::Result<FmiResult>) -> fmi2Status {
+fn finish(
+    instance: &mut Instance,
+    function: &str,
+    result: std::thread::Result<FmiResult>,
+) -> fmi2Status {
     let failure = match result {
         Ok(Ok(status)) => return status as fmi2Status,
         Ok(Err(failure)) => failure,
@@ -26,10 +30,14 @@ fn finish(instance: &mut Instance, function: &str, result: std::thread::Result<F
                 .map(|s| s.to_string())
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown".into());
-            Failure::error(format!("internal error (panic: {what}); the instance can only be reset or freed"))
+            Failure::error(format!(
+                "internal error (panic: {what}); the instance can only be reset or freed"
+            ))
         }
     };
-    instance.logger.status(failure.status, &format!("{function}: {}", failure.message));
+    instance
+        .logger
+        .status(failure.status, &format!("{function}: {}", failure.message));
     match failure.status {
         Status::Error => instance.state = State::Error,
         Status::Fatal => instance.state = State::Fatal,
@@ -39,7 +47,12 @@ fn finish(instance: &mut Instance, function: &str, result: std::thread::Result<F
 }
 
 /// Runs `op` on the instance behind `c` if its state is in `allowed`.
-fn with_instance(c: fmi2Component, function: &str, allowed: u32, op: impl FnOnce(&mut Instance) -> FmiResult) -> fmi2Status {
+fn with_instance(
+    c: fmi2Component,
+    function: &str,
+    allowed: u32,
+    op: impl FnOnce(&mut Instance) -> FmiResult,
+) -> fmi2Status {
     // SAFETY: a non-null component is a pointer this library returned from fmi2Instantiate
     // and the master has not freed (the standard forbids anything else).
     let Some(instance) = (unsafe { (c as *mut Instance).as_mut() }) else {
@@ -58,10 +71,14 @@ fn slice<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], Failure>
         return Ok(&[]);
     }
     if ptr.is_null() {
-        return Err(Failure::error(format!("{what} is a null pointer with count {n}")));
+        return Err(Failure::error(format!(
+            "{what} is a null pointer with count {n}"
+        )));
     }
     if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(Failure::error(format!("count {n} for {what} is impossibly large")));
+        return Err(Failure::error(format!(
+            "count {n} for {what} is impossibly large"
+        )));
     }
     // SAFETY: the master promises `n` readable elements behind a non-null pointer.
     Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
@@ -73,10 +90,14 @@ fn slice_mut<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut [T], Fa
         return Ok(&mut []);
     }
     if ptr.is_null() {
-        return Err(Failure::error(format!("{what} is a null pointer with count {n}")));
+        return Err(Failure::error(format!(
+            "{what} is a null pointer with count {n}"
+        )));
     }
     if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(Failure::error(format!("count {n} for {what} is impossibly large")));
+        return Err(Failure::error(format!(
+            "count {n} for {what} is impossibly large"
+        )));
     }
     // SAFETY: the master promises `n` writable elements behind a non-null pointer.
     Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
@@ -88,7 +109,11 @@ fn string(ptr: fmi2String) -> Option<String> {
         return None;
     }
     // SAFETY: a non-null fmi2String is NUL-terminated by the standard.
-    Some(unsafe { CStr::from_ptr(ptr) }.to_string_lossy().into_owned())
+    Some(
+        unsafe { CStr::from_ptr(ptr) }
+            .to_string_lossy()
+            .into_owned(),
+    )
 }
 
 /// `fmi2GetTypesPlatform`.
@@ -131,12 +156,16 @@ pub unsafe extern "C" fn fmi2Instantiate(
             logger.status(Status::Error, &format!("fmi2Instantiate: {why}"));
             std::ptr::null_mut::<Instance>()
         };
-        let Some(name) = name else { return refuse("instanceName is a null pointer".into()) };
+        let Some(name) = name else {
+            return refuse("instanceName is a null pointer".into());
+        };
         if callbacks.is_none() {
             return refuse("functions (the callback structure) is a null pointer".into());
         }
         if fmuType != FMI2_COSIMULATION {
-            return refuse(format!("fmuType = {fmuType}: this FMU supports Co-Simulation (1) only"));
+            return refuse(format!(
+                "fmuType = {fmuType}: this FMU supports Co-Simulation (1) only"
+            ));
         }
         let expected = guid();
         match string(fmuGUID) {
@@ -190,7 +219,8 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
             cats.set("logAll", on);
         }
         for &ptr in names {
-            let name = string(ptr).ok_or_else(|| Failure::error("a category name is a null pointer"))?;
+            let name =
+                string(ptr).ok_or_else(|| Failure::error("a category name is a null pointer"))?;
             if !cats.set(&name, on) {
                 return Err(Failure::error(format!("unknown log category {name:?}")));
             }
@@ -226,7 +256,12 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 /// `c` must be a live instance.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2EnterInitializationMode", mask::ENTER_INITIALIZATION_MODE, |i| i.enter_initialization())
+    with_instance(
+        c,
+        "fmi2EnterInitializationMode",
+        mask::ENTER_INITIALIZATION_MODE,
+        |i| i.enter_initialization(),
+    )
 }
 
 /// `fmi2ExitInitializationMode`: solves the initial state.
@@ -235,7 +270,12 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2St
 /// `c` must be a live instance.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2ExitInitializationMode", mask::EXIT_INITIALIZATION_MODE, |i| i.exit_initialization())
+    with_instance(
+        c,
+        "fmi2ExitInitializationMode",
+        mask::EXIT_INITIALIZATION_MODE,
+        |i| i.exit_initialization(),
+    )
 }
 
 /// `fmi2Terminate`.
@@ -263,7 +303,12 @@ macro_rules! getter {
         /// # Safety
         /// Arrays of `nvr` elements, as the standard requires.
         #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $fname(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut $cty) -> fmi2Status {
+        pub unsafe extern "C" fn $fname(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *mut $cty,
+        ) -> fmi2Status {
             with_instance(c, stringify!($fname), mask::GET, |inst| {
                 let vrs = slice(vr, nvr, "vr[]")?;
                 let out = slice_mut(value, nvr, "value[]")?;
@@ -278,19 +323,30 @@ macro_rules! getter {
 
 getter!(fmi2GetReal, fmi2Real, get_real, |x: f64| x);
 getter!(fmi2GetInteger, fmi2Integer, get_integer, |x: i32| x);
-getter!(fmi2GetBoolean, fmi2Boolean, get_boolean, |x: bool| if x { FMI2_TRUE } else { FMI2_FALSE });
+getter!(fmi2GetBoolean, fmi2Boolean, get_boolean, |x: bool| if x {
+    FMI2_TRUE
+} else {
+    FMI2_FALSE
+});
 
 /// `fmi2GetString`: the FMU has no String variables.
 ///
 /// # Safety
 /// Arrays of `nvr` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
     with_instance(c, "fmi2GetString", mask::GET, |_| {
         let vrs = slice(vr, nvr, "vr[]")?;
         slice_mut(value, nvr, "value[]")?;
         match vrs.first() {
-            Some(v) => Err(Failure::error(format!("no String variable has value reference {v}"))),
+            Some(v) => Err(Failure::error(format!(
+                "no String variable has value reference {v}"
+            ))),
             None => Ok(Status::Ok),
         }
     })
@@ -301,8 +357,15 @@ pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueRef
 /// # Safety
 /// Arrays of `nvr` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real) -> fmi2Status {
-    with_instance(c, "fmi2SetReal", mask::SET, |inst| inst.set_reals(slice(vr, nvr, "vr[]")?, slice(value, nvr, "value[]")?))
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    with_instance(c, "fmi2SetReal", mask::SET, |inst| {
+        inst.set_reals(slice(vr, nvr, "vr[]")?, slice(value, nvr, "value[]")?)
+    })
 }
 
 /// `fmi2SetInteger` (also Enumerations).
@@ -310,8 +373,15 @@ pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueRefer
 /// # Safety
 /// Arrays of `nvr` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Integer) -> fmi2Status {
-    with_instance(c, "fmi2SetInteger", mask::SET, |inst| inst.set_integers(slice(vr, nvr, "vr[]")?, slice(value, nvr, "value[]")?))
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    with_instance(c, "fmi2SetInteger", mask::SET, |inst| {
+        inst.set_integers(slice(vr, nvr, "vr[]")?, slice(value, nvr, "value[]")?)
+    })
 }
 
 /// `fmi2SetBoolean`.
@@ -319,9 +389,17 @@ pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueRe
 /// # Safety
 /// Arrays of `nvr` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
     with_instance(c, "fmi2SetBoolean", mask::SET, |inst| {
-        let values: Vec<bool> = slice(value, nvr, "value[]")?.iter().map(|&b| b != FMI2_FALSE).collect();
+        let values: Vec<bool> = slice(value, nvr, "value[]")?
+            .iter()
+            .map(|&b| b != FMI2_FALSE)
+            .collect();
         inst.set_booleans(slice(vr, nvr, "vr[]")?, &values)
     })
 }
@@ -331,12 +409,19 @@ pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueRe
 /// # Safety
 /// Arrays of `nvr` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
     with_instance(c, "fmi2SetString", mask::SET, |_| {
         let vrs = slice(vr, nvr, "vr[]")?;
         slice(value, nvr, "value[]")?;
         match vrs.first() {
-            Some(v) => Err(Failure::error(format!("no String variable has value reference {v}"))),
+            Some(v) => Err(Failure::error(format!(
+                "no String variable has value reference {v}"
+            ))),
             None => Ok(Status::Ok),
         }
     })
@@ -347,7 +432,10 @@ pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueRef
 /// # Safety
 /// `FMUstate` must point to writable storage for one pointer.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
     with_instance(c, "fmi2GetFMUstate", mask::FMU_STATE, |inst| {
         let slot = slice_mut(FMUstate, 1, "FMUstate")?;
         let existing = slot[0] as usize;
@@ -369,7 +457,9 @@ fn live_state(inst: &Instance, state: fmi2FMUstate) -> Result<usize, Failure> {
         return Err(Failure::error("FMUstate is a null pointer"));
     }
     if !inst.live_states.contains(&address) {
-        return Err(Failure::error("FMUstate was not made by this instance with fmi2GetFMUstate, or was freed"));
+        return Err(Failure::error(
+            "FMUstate was not made by this instance with fmi2GetFMUstate, or was freed",
+        ));
     }
     Ok(address)
 }
@@ -394,7 +484,10 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
 /// # Safety
 /// `FMUstate` must point to a readable and writable pointer.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
     with_instance(c, "fmi2FreeFMUstate", mask::FMU_STATE, |inst| {
         let slot = slice_mut(FMUstate, 1, "FMUstate")?;
         if slot[0].is_null() {
@@ -410,7 +503,11 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2F
 }
 
 fn unsupported(c: fmi2Component, function: &str, allowed: u32, flag: &str) -> fmi2Status {
-    with_instance(c, function, allowed, |_| Err(Failure::error(format!("not supported ({flag} is false in modelDescription.xml)"))))
+    with_instance(c, function, allowed, |_| {
+        Err(Failure::error(format!(
+            "not supported ({flag} is false in modelDescription.xml)"
+        )))
+    })
 }
 
 /// `fmi2SerializedFMUstateSize`: not supported yet.
@@ -418,8 +515,17 @@ fn unsupported(c: fmi2Component, function: &str, allowed: u32, flag: &str) -> fm
 /// # Safety
 /// `c` must be a live instance.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, _FMUstate: fmi2FMUstate, _size: *mut usize) -> fmi2Status {
-    unsupported(c, "fmi2SerializedFMUstateSize", mask::FMU_STATE, "canSerializeFMUstate")
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    _FMUstate: fmi2FMUstate,
+    _size: *mut usize,
+) -> fmi2Status {
+    unsupported(
+        c,
+        "fmi2SerializedFMUstateSize",
+        mask::FMU_STATE,
+        "canSerializeFMUstate",
+    )
 }
 
 /// `fmi2SerializeFMUstate`: not supported yet.
@@ -427,8 +533,18 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, _FMUstate:
 /// # Safety
 /// `c` must be a live instance.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, _FMUstate: fmi2FMUstate, _serializedState: *mut fmi2Byte, _size: usize) -> fmi2Status {
-    unsupported(c, "fmi2SerializeFMUstate", mask::FMU_STATE, "canSerializeFMUstate")
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    _FMUstate: fmi2FMUstate,
+    _serializedState: *mut fmi2Byte,
+    _size: usize,
+) -> fmi2Status {
+    unsupported(
+        c,
+        "fmi2SerializeFMUstate",
+        mask::FMU_STATE,
+        "canSerializeFMUstate",
+    )
 }
 
 /// `fmi2DeSerializeFMUstate`: not supported yet.
@@ -442,7 +558,12 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     _size: usize,
     _FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    unsupported(c, "fmi2DeSerializeFMUstate", mask::FMU_STATE, "canSerializeFMUstate")
+    unsupported(
+        c,
+        "fmi2DeSerializeFMUstate",
+        mask::FMU_STATE,
+        "canSerializeFMUstate",
+    )
 }
 
 /// `fmi2GetDirectionalDerivative`: not supported yet.
@@ -459,7 +580,12 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dvKnown: *const fmi2Real,
     _dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
-    unsupported(c, "fmi2GetDirectionalDerivative", mask::DIRECTIONAL_DERIVATIVE, "providesDirectionalDerivative")
+    unsupported(
+        c,
+        "fmi2GetDirectionalDerivative",
+        mask::DIRECTIONAL_DERIVATIVE,
+        "providesDirectionalDerivative",
+    )
 }
 
 /// `fmi2SetRealInputDerivatives`: not supported yet.
@@ -474,7 +600,12 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _order: *const fmi2Integer,
     _value: *const fmi2Real,
 ) -> fmi2Status {
-    unsupported(c, "fmi2SetRealInputDerivatives", mask::SET_INPUT_DERIVATIVES, "canInterpolateInputs")
+    unsupported(
+        c,
+        "fmi2SetRealInputDerivatives",
+        mask::SET_INPUT_DERIVATIVES,
+        "canInterpolateInputs",
+    )
 }
 
 /// `fmi2GetRealOutputDerivatives`: not supported yet.
@@ -489,7 +620,12 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _order: *const fmi2Integer,
     _value: *mut fmi2Real,
 ) -> fmi2Status {
-    unsupported(c, "fmi2GetRealOutputDerivatives", mask::GET_OUTPUT_DERIVATIVES, "maxOutputDerivativeOrder > 0")
+    unsupported(
+        c,
+        "fmi2GetRealOutputDerivatives",
+        mask::GET_OUTPUT_DERIVATIVES,
+        "maxOutputDerivativeOrder > 0",
+    )
 }
 
 /// `fmi2DoStep`: integrates to exactly t + h; fmi2Discard if the integrator cannot.
@@ -503,7 +639,9 @@ pub unsafe extern "C" fn fmi2DoStep(
     communicationStepSize: fmi2Real,
     _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, "fmi2DoStep", mask::DO_STEP, |i| i.do_step(currentCommunicationPoint, communicationStepSize))
+    with_instance(c, "fmi2DoStep", mask::DO_STEP, |i| {
+        i.do_step(currentCommunicationPoint, communicationStepSize)
+    })
 }
 
 /// `fmi2CancelStep`: the FMU is synchronous, so a step is never in progress.
@@ -521,7 +659,10 @@ const LAST_SUCCESSFUL_TIME: fmi2StatusKind = 2;
 const TERMINATED: fmi2StatusKind = 3;
 
 fn not_available(kind: fmi2StatusKind) -> Failure {
-    Failure { status: Status::Discard, message: format!("status kind {kind} is not available from this synchronous FMU") }
+    Failure {
+        status: Status::Discard,
+        message: format!("status kind {kind} is not available from this synchronous FMU"),
+    }
 }
 
 /// `fmi2GetStatus`: nothing to report for a synchronous FMU (fmi2Discard).
@@ -529,7 +670,11 @@ fn not_available(kind: fmi2StatusKind) -> Failure {
 /// # Safety
 /// `value` must be writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
     with_instance(c, "fmi2GetStatus", mask::GET_STATUS, |_| {
         slice_mut(value, 1, "value")?;
         Err(not_available(s))
@@ -541,7 +686,11 @@ pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, valu
 /// # Safety
 /// `value` must be writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     with_instance(c, "fmi2GetRealStatus", mask::GET_STATUS, |inst| {
         let out = slice_mut(value, 1, "value")?;
         if s != LAST_SUCCESSFUL_TIME {
@@ -557,7 +706,11 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, 
 /// # Safety
 /// `value` must be writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     with_instance(c, "fmi2GetIntegerStatus", mask::GET_STATUS, |_| {
         slice_mut(value, 1, "value")?;
         Err(not_available(s))
@@ -569,7 +722,11 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: fmi2StatusKin
 /// # Safety
 /// `value` must be writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     with_instance(c, "fmi2GetBooleanStatus", mask::GET_STATUS, |_| {
         let out = slice_mut(value, 1, "value")?;
         if s != TERMINATED {
@@ -585,7 +742,11 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKin
 /// # Safety
 /// `value` must be writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
     with_instance(c, "fmi2GetStringStatus", mask::GET_STATUS, |_| {
         slice_mut(value, 1, "value")?;
         Err(not_available(s))

@@ -39,21 +39,44 @@ pub mod mask {
         }
         bits
     }
-    pub const SET_DEBUG_LOGGING: u32 =
-        m(&[Instantiated, InitializationMode, StepComplete, StepInProgress, StepFailed, StepCanceled, Terminated, Error]);
-    pub const FREE_INSTANCE: u32 =
-        m(&[Instantiated, InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error]);
+    pub const SET_DEBUG_LOGGING: u32 = m(&[
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        StepInProgress,
+        StepFailed,
+        StepCanceled,
+        Terminated,
+        Error,
+    ]);
+    pub const FREE_INSTANCE: u32 = m(&[
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        StepCanceled,
+        Terminated,
+        Error,
+    ]);
     pub const SETUP_EXPERIMENT: u32 = m(&[Instantiated]);
     pub const ENTER_INITIALIZATION_MODE: u32 = m(&[Instantiated]);
     pub const EXIT_INITIALIZATION_MODE: u32 = m(&[InitializationMode]);
     pub const TERMINATE: u32 = m(&[StepComplete, StepFailed]);
     pub const RESET: u32 = FREE_INSTANCE;
-    pub const GET: u32 = m(&[InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error]);
+    pub const GET: u32 = m(&[
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        StepCanceled,
+        Terminated,
+        Error,
+    ]);
     pub const SET: u32 = m(&[Instantiated, InitializationMode, StepComplete]);
     pub const FMU_STATE: u32 = FREE_INSTANCE;
     pub const DIRECTIONAL_DERIVATIVE: u32 = GET;
     pub const SET_INPUT_DERIVATIVES: u32 = m(&[Instantiated, InitializationMode, StepComplete]);
-    pub const GET_OUTPUT_DERIVATIVES: u32 = m(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
+    pub const GET_OUTPUT_DERIVATIVES: u32 =
+        m(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
     pub const DO_STEP: u32 = m(&[StepComplete]);
     pub const CANCEL_STEP: u32 = m(&[StepInProgress]);
     pub const GET_STATUS: u32 = m(&[StepComplete, StepInProgress, StepFailed, Terminated]);
@@ -71,7 +94,10 @@ pub struct Failure {
 impl Failure {
     /// An fmi2Error with a message.
     pub fn error(message: impl Into<String>) -> Self {
-        Failure { status: Status::Error, message: message.into() }
+        Failure {
+            status: Status::Error,
+            message: message.into(),
+        }
     }
 }
 
@@ -81,7 +107,10 @@ impl From<ModelError> for Failure {
             ModelError::StepFailed { .. } => Status::Discard,
             _ => Status::Error,
         };
-        Failure { status, message: e.to_string() }
+        Failure {
+            status,
+            message: e.to_string(),
+        }
     }
 }
 
@@ -148,20 +177,32 @@ impl Instance {
     pub fn allow(&self, function: &str, allowed: u32) -> Result<(), Failure> {
         if self.state as u32 & allowed == 0 {
             let _ = function;
-            return Err(Failure::error(format!("illegal call sequence (instance is in state {:?})", self.state)));
+            return Err(Failure::error(format!(
+                "illegal call sequence (instance is in state {:?})",
+                self.state
+            )));
         }
         Ok(())
     }
 
     /// fmi2SetupExperiment.
-    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> FmiResult {
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> FmiResult {
         if !start.is_finite() {
-            return Err(Failure::error(format!("startTime = {start} must be finite")));
+            return Err(Failure::error(format!(
+                "startTime = {start} must be finite"
+            )));
         }
         if let Some(s) = stop
-            && !(s >= start)
+            && (s.is_nan() || s < start)
         {
-            return Err(Failure::error(format!("stopTime = {s} must be finite and >= startTime = {start}")));
+            return Err(Failure::error(format!(
+                "stopTime = {s} must be finite and >= startTime = {start}"
+            )));
         }
         if let Some(t) = tolerance {
             self.logger.event(&format!(
@@ -193,7 +234,11 @@ impl Instance {
         self.logger.event(&format!(
             "initialized: {} segments, {} model, {:?} start",
             self.params.segments,
-            if self.params.planar { "planar" } else { "spatial" },
+            if self.params.planar {
+                "planar"
+            } else {
+                "spatial"
+            },
             self.params.init_mode
         ));
         Ok(Status::Ok)
@@ -225,7 +270,8 @@ impl Instance {
     }
 
     fn expect_type(vr: u32, want: &str) -> Result<Vr, Failure> {
-        let v = Vr::from_u32(vr).ok_or_else(|| Failure::error(format!("unknown value reference {vr}")))?;
+        let v = Vr::from_u32(vr)
+            .ok_or_else(|| Failure::error(format!("unknown value reference {vr}")))?;
         let ty = match v.info().ty {
             Type::Real => "Real",
             Type::Integer => "Integer",
@@ -233,7 +279,10 @@ impl Instance {
             Type::Enumeration(_) => "Integer",
         };
         if ty != want {
-            return Err(Failure::error(format!("{} is of type {ty}, not {want}", value_name(vr))));
+            return Err(Failure::error(format!(
+                "{} is of type {ty}, not {want}",
+                value_name(vr)
+            )));
         }
         Ok(v)
     }
@@ -296,7 +345,9 @@ impl Instance {
             Vr::TetherSegments => self.params.segments,
             Vr::EnvAtmosphere => self.params.atmosphere as i32,
             Vr::InitMode => self.params.init_mode as i32,
-            Vr::SolverEvaluations => self.simulation()?.stats().evaluations.min(i32::MAX as u64) as i32,
+            Vr::SolverEvaluations => {
+                self.simulation()?.stats().evaluations.min(i32::MAX as u64) as i32
+            }
             _ => unreachable!("every Integer is listed above"),
         })
     }
@@ -344,7 +395,12 @@ impl Instance {
             (Some(a), Some(b)) => format!("[{a:e}, {b:e}]"),
             _ => "any finite value".into(),
         };
-        Err(ModelError::InvalidParameter { name: info.name, value: format!("{x:e}"), range }.into())
+        Err(ModelError::InvalidParameter {
+            name: info.name,
+            value: format!("{x:e}"),
+            range,
+        }
+        .into())
     }
 
     /// Sets several Reals at once: all are checked before any takes effect.
@@ -355,7 +411,11 @@ impl Instance {
             self.settable(v)?;
             if v.info().causality == Causality::Input {
                 if !x.is_finite() {
-                    return Err(ModelError::NonFiniteInput { name: v.info().name, value: x }.into());
+                    return Err(ModelError::NonFiniteInput {
+                        name: v.info().name,
+                        value: x,
+                    }
+                    .into());
                 }
             } else {
                 Self::check_range(v, x)?;
@@ -407,14 +467,22 @@ impl Instance {
                     p.atmosphere = match x {
                         1 => AtmosphereKind::Constant,
                         2 => AtmosphereKind::Isa,
-                        _ => return Err(Failure::error(format!("env.atmosphere = {x} is out of range: valid is 1 (constant) or 2 (isa)"))),
+                        _ => {
+                            return Err(Failure::error(format!(
+                                "env.atmosphere = {x} is out of range: valid is 1 (constant) or 2 (isa)"
+                            )));
+                        }
                     }
                 }
                 Vr::InitMode => {
                     p.init_mode = match x {
                         1 => InitMode::Equilibrium,
                         2 => InitMode::Hanging,
-                        _ => return Err(Failure::error(format!("init.mode = {x} is out of range: valid is 1 (equilibrium) or 2 (hanging)"))),
+                        _ => {
+                            return Err(Failure::error(format!(
+                                "init.mode = {x} is out of range: valid is 1 (equilibrium) or 2 (hanging)"
+                            )));
+                        }
                     }
                 }
                 _ => unreachable!("settable() refused the others"),
@@ -463,9 +531,14 @@ impl Instance {
     /// fmi2DoStep.
     pub fn do_step(&mut self, t: f64, h: f64) -> FmiResult {
         if !(h > 0.0 && h.is_finite()) {
-            return Err(Failure::error(format!("fmi2DoStep: communicationStepSize = {h} must be positive and finite")));
+            return Err(Failure::error(format!(
+                "fmi2DoStep: communicationStepSize = {h} must be positive and finite"
+            )));
         }
-        let sim = self.sim.as_mut().ok_or_else(|| Failure::error("fmi2DoStep: no simulation"))?;
+        let sim = self
+            .sim
+            .as_mut()
+            .ok_or_else(|| Failure::error("fmi2DoStep: no simulation"))?;
         let now = sim.time();
         if !t.is_finite() || (t - now).abs() > 1e-9 * now.abs().max(1.0) {
             return Err(Failure::error(format!(
@@ -475,7 +548,10 @@ impl Instance {
         if let Some(stop) = self.stop_time
             && t + h > stop + 1e-9 * stop.abs().max(1.0)
         {
-            return Err(Failure::error(format!("fmi2DoStep: t + h = {} s is past stopTime = {stop} s", t + h)));
+            return Err(Failure::error(format!(
+                "fmi2DoStep: t + h = {} s is past stopTime = {stop} s",
+                t + h
+            )));
         }
         match sim.step(h) {
             Ok(()) => Ok(Status::Ok),

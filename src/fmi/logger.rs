@@ -22,7 +22,13 @@ pub struct Categories {
 impl Categories {
     /// Problems are always reported; events only with debug logging on.
     pub fn new(logging_on: bool) -> Self {
-        Categories { events: logging_on, warning: true, discard: true, error: true, fatal: true }
+        Categories {
+            events: logging_on,
+            warning: true,
+            discard: true,
+            error: true,
+            fatal: true,
+        }
     }
 
     /// Sets one category by its XML name (`logAll` sets all); false if the name is unknown.
@@ -33,7 +39,15 @@ impl Categories {
             "logStatusDiscard" => self.discard = on,
             "logStatusError" => self.error = on,
             "logStatusFatal" => self.fatal = on,
-            "logAll" => *self = Categories { events: on, warning: on, discard: on, error: on, fatal: on },
+            "logAll" => {
+                *self = Categories {
+                    events: on,
+                    warning: on,
+                    discard: on,
+                    error: on,
+                    fatal: on,
+                }
+            }
             _ => return false,
         }
         true
@@ -55,8 +69,18 @@ fn c_string(text: &str) -> CString {
 
 impl Logger {
     /// A logger for `name`; a null callback makes a silent logger.
-    pub fn new(callback: fmi2CallbackLogger, environment: fmi2ComponentEnvironment, name: &str, logging_on: bool) -> Self {
-        Logger { callback, environment, name: c_string(name), categories: Categories::new(logging_on) }
+    pub fn new(
+        callback: fmi2CallbackLogger,
+        environment: fmi2ComponentEnvironment,
+        name: &str,
+        logging_on: bool,
+    ) -> Self {
+        Logger {
+            callback,
+            environment,
+            name: c_string(name),
+            categories: Categories::new(logging_on),
+        }
     }
 
     /// Reports a message with the category that belongs to its status.
@@ -79,14 +103,22 @@ impl Logger {
     }
 
     fn emit(&self, status: Status, category: &str, message: &str) {
-        let Some(callback) = self.callback else { return };
+        let Some(callback) = self.callback else {
+            return;
+        };
         let category = c_string(category);
         // The message is the format string: escape '%' so printf-style masters print it as is.
         let message = c_string(&message.replace('%', "%%"));
         // SAFETY: the master promised a valid logger; all strings are NUL-terminated and live
         // across the call; no variadic arguments are passed because the format has none.
         unsafe {
-            callback(self.environment, self.name.as_ptr(), status as i32, category.as_ptr(), message.as_ptr());
+            callback(
+                self.environment,
+                self.name.as_ptr(),
+                status as i32,
+                category.as_ptr(),
+                message.as_ptr(),
+            );
         }
     }
 }

@@ -50,7 +50,14 @@ pub const FMI2_FALSE: fmi2Boolean = 0;
 
 /// `fmi2CallbackLogger`: variadic, printf-style message.
 pub type fmi2CallbackLogger = Option<
-    unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
+    unsafe extern "C" fn(
+        fmi2ComponentEnvironment,
+        fmi2String,
+        fmi2Status,
+        fmi2String,
+        fmi2String,
+        ...
+    ),
 >;
 /// `fmi2CallbackAllocateMemory`.
 pub type fmi2CallbackAllocateMemory = Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>;

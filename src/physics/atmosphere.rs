@@ -23,13 +23,48 @@ struct Layer {
 
 /// The seven layers of ISA-1976 below 84.852 km geopotential (86 km geometric).
 const LAYERS: [Layer; 7] = [
-    Layer { h_base: 0.0, lapse: -0.0065, t_base: 288.15, p_base: 101_325.0 },
-    Layer { h_base: 11_000.0, lapse: 0.0, t_base: 216.65, p_base: 22_632.06 },
-    Layer { h_base: 20_000.0, lapse: 0.001, t_base: 216.65, p_base: 5_474.889 },
-    Layer { h_base: 32_000.0, lapse: 0.0028, t_base: 228.65, p_base: 868.018_7 },
-    Layer { h_base: 47_000.0, lapse: 0.0, t_base: 270.65, p_base: 110.906_3 },
-    Layer { h_base: 51_000.0, lapse: -0.0028, t_base: 270.65, p_base: 66.938_87 },
-    Layer { h_base: 71_000.0, lapse: -0.002, t_base: 214.65, p_base: 3.956_420 },
+    Layer {
+        h_base: 0.0,
+        lapse: -0.0065,
+        t_base: 288.15,
+        p_base: 101_325.0,
+    },
+    Layer {
+        h_base: 11_000.0,
+        lapse: 0.0,
+        t_base: 216.65,
+        p_base: 22_632.06,
+    },
+    Layer {
+        h_base: 20_000.0,
+        lapse: 0.001,
+        t_base: 216.65,
+        p_base: 5_474.889,
+    },
+    Layer {
+        h_base: 32_000.0,
+        lapse: 0.0028,
+        t_base: 228.65,
+        p_base: 868.018_7,
+    },
+    Layer {
+        h_base: 47_000.0,
+        lapse: 0.0,
+        t_base: 270.65,
+        p_base: 110.906_3,
+    },
+    Layer {
+        h_base: 51_000.0,
+        lapse: -0.0028,
+        t_base: 270.65,
+        p_base: 66.938_87,
+    },
+    Layer {
+        h_base: 71_000.0,
+        lapse: -0.002,
+        t_base: 214.65,
+        p_base: 3.956_420,
+    },
 ];
 
 /// How the air density is obtained.
@@ -61,7 +96,11 @@ impl Atmosphere {
 pub fn isa_temperature_pressure(z: f64) -> (f64, f64) {
     let z = z.max(-5_000.0);
     let h = EARTH_RADIUS * z / (EARTH_RADIUS + z);
-    let layer = LAYERS.iter().rev().find(|l| h >= l.h_base).unwrap_or(&LAYERS[0]);
+    let layer = LAYERS
+        .iter()
+        .rev()
+        .find(|l| h >= l.h_base)
+        .unwrap_or(&LAYERS[0]);
     let dh = h - layer.h_base;
     let t = layer.t_base + layer.lapse * dh;
     let p = if layer.lapse == 0.0 {
@@ -109,7 +148,11 @@ mod tests {
             let z = EARTH_RADIUS * l.h_base / (EARTH_RADIUS - l.h_base);
             let below = isa_density(z - 1e-6);
             let above = isa_density(z + 1e-6);
-            assert!(((below - above) / above).abs() < 1e-6, "jump at {}", l.h_base);
+            assert!(
+                ((below - above) / above).abs() < 1e-6,
+                "jump at {}",
+                l.h_base
+            );
         }
     }
 }

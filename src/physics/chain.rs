@@ -56,7 +56,11 @@ pub struct Attachment<const D: usize> {
 impl<const D: usize> Attachment<D> {
     /// The attachment at rest at `position`.
     pub fn at_rest(position: Vector<D>) -> Self {
-        Attachment { position, velocity: Vector::zeros(), acceleration: Vector::zeros() }
+        Attachment {
+            position,
+            velocity: Vector::zeros(),
+            acceleration: Vector::zeros(),
+        }
     }
 
     /// The attachment `tau` seconds later under constant acceleration.
@@ -186,7 +190,13 @@ impl<const D: usize> Chain<D> {
     }
 
     /// Changes the tunable constants (drag coefficients, constant density); masses stay.
-    pub fn set_tunables(&mut self, cd_normal: f64, cd_tangential: f64, body_cd_area: f64, atmosphere: Atmosphere) {
+    pub fn set_tunables(
+        &mut self,
+        cd_normal: f64,
+        cd_tangential: f64,
+        body_cd_area: f64,
+        atmosphere: Atmosphere,
+    ) {
         self.props.cd_normal = cd_normal;
         self.props.cd_tangential = cd_tangential;
         self.props.body_cd_area = body_cd_area;
@@ -252,7 +262,8 @@ impl<const D: usize> Chain<D> {
                 let v_rel = wind - (v_prev + v_next) * 0.5;
                 let vt_s = v_rel.dot(&e);
                 let v_n = v_rel - e * vt_s;
-                let f = (v_n * (kn * v_n.norm()) + e * (kt * vt_s.abs() * vt_s)) * (rho * self.lengths[k]);
+                let f = (v_n * (kn * v_n.norm()) + e * (kt * vt_s.abs() * vt_s))
+                    * (rho * self.lengths[k]);
                 self.ws.force[k] += f * 0.5;
                 self.ws.force[k + 1] += f * 0.5;
             }
@@ -278,7 +289,14 @@ impl<const D: usize> Chain<D> {
     ///
     /// The tensions solve one tridiagonal row per link, from the twice-differentiated length
     /// constraint e_k . (a_k - a_{k-1}) = (l'_k^2 + l_k l''_k - |v_k - v_{k-1}|^2) / l_k.
-    pub fn evaluate(&mut self, att: &Attachment<D>, wind: &Vector<D>, pos: &[f64], vel: &[f64], acc: &mut [f64]) {
+    pub fn evaluate(
+        &mut self,
+        att: &Attachment<D>,
+        wind: &Vector<D>,
+        pos: &[f64],
+        vel: &[f64],
+        acc: &mut [f64],
+    ) {
         let n = self.links();
         self.compute_directions(att, pos);
         self.compute_forces(att, wind, pos, vel);
@@ -296,7 +314,9 @@ impl<const D: usize> Chain<D> {
             a_prev = a_free;
             v_prev = v;
         }
-        let Workspace { e, tension, solver, .. } = &mut self.ws;
+        let Workspace {
+            e, tension, solver, ..
+        } = &mut self.ws;
         solver.solve(e, &self.inv_mass, tension);
         // tension holds lambda = -T; apply the link forces and flip the sign.
         for k in 0..n {
@@ -315,7 +335,11 @@ impl<const D: usize> Chain<D> {
 
     /// Smallest link tension of the last evaluation, N.
     pub fn min_tension(&self) -> f64 {
-        self.ws.tension.iter().copied().fold(f64::INFINITY, f64::min)
+        self.ws
+            .tension
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Moves positions and velocities onto the constraint manifold with the smallest
@@ -369,7 +393,9 @@ impl<const D: usize> Chain<D> {
     /// adds M^-1 J^T lambda to `flat`.
     fn apply_correction(&mut self, flat: &mut [f64]) {
         let n = self.links();
-        let Workspace { e, tension, solver, .. } = &mut self.ws;
+        let Workspace {
+            e, tension, solver, ..
+        } = &mut self.ws;
         solver.solve(e, &self.inv_mass, tension);
         for k in 0..n {
             let mut f = e[k] * tension[k];
@@ -398,13 +424,16 @@ impl<const D: usize> Chain<D> {
         (0..self.links())
             .map(|k| {
                 let m = self.mass[k + 1];
-                0.5 * m * node::<D>(vel, k).norm_squared() + m * self.props.gravity * pos[D * k + D - 1]
+                0.5 * m * node::<D>(vel, k).norm_squared()
+                    + m * self.props.gravity * pos[D * k + D - 1]
             })
             .sum()
     }
 
     /// Total momentum of nodes 1..=n, kg m/s.
     pub fn momentum(&self, vel: &[f64]) -> Vector<D> {
-        (0..self.links()).map(|k| node::<D>(vel, k) * self.mass[k + 1]).sum()
+        (0..self.links())
+            .map(|k| node::<D>(vel, k) * self.mass[k + 1])
+            .sum()
     }
 }

@@ -32,14 +32,23 @@ impl std::fmt::Display for EquilibriumError {
                 "no steady shape: the net load below link {link} is zero, so its direction is undefined"
             ),
             EquilibriumError::NotConverged { link } => {
-                write!(f, "no steady shape: the direction of link {link} did not converge")
+                write!(
+                    f,
+                    "no steady shape: the direction of link {link} did not converge"
+                )
             }
         }
     }
 }
 
 /// Air load (N) on link `k` of direction `e` moving at the attachment velocity.
-fn link_drag<const D: usize>(chain: &Chain<D>, k: usize, e: &Vector<D>, v_rel: &Vector<D>, rho: f64) -> Vector<D> {
+fn link_drag<const D: usize>(
+    chain: &Chain<D>,
+    k: usize,
+    e: &Vector<D>,
+    v_rel: &Vector<D>,
+    rho: f64,
+) -> Vector<D> {
     let p = chain.properties();
     let vt_s = v_rel.dot(e);
     let v_n = v_rel - e * vt_s;
@@ -67,7 +76,11 @@ pub fn solve<const D: usize>(
         .map(|i| att.position[D - 1] - chain.lengths()[..i].iter().sum::<f64>())
         .collect();
     let mut dirs = vec![-up::<D>(); n];
-    let sweeps = if p.atmosphere.is_uniform() || p.drag_free() { 1 } else { 20 };
+    let sweeps = if p.atmosphere.is_uniform() || p.drag_free() {
+        1
+    } else {
+        20
+    };
     for _ in 0..sweeps {
         let rho: Vec<f64> = z.iter().map(|&zi| p.atmosphere.density(zi)).collect();
         let mut below = Vector::<D>::zeros(); // T_{k+1} e_{k+1}
@@ -87,7 +100,7 @@ pub fn solve<const D: usize>(
                 iterations += 1;
                 let t_vec = known + link_drag(chain, k, &e, &v_rel, rho_k) * 0.5;
                 let norm = t_vec.norm();
-                if !(norm > 1e-300) {
+                if norm.is_nan() || norm <= 1e-300 {
                     return Err(EquilibriumError::NoLoad { link: k + 1 });
                 }
                 let target = t_vec / norm;
@@ -132,7 +145,12 @@ pub fn solve<const D: usize>(
 }
 
 /// Writes the straight-down shape moving with the attachment.
-pub fn hanging<const D: usize>(chain: &Chain<D>, att: &Attachment<D>, pos: &mut [f64], vel: &mut [f64]) {
+pub fn hanging<const D: usize>(
+    chain: &Chain<D>,
+    att: &Attachment<D>,
+    pos: &mut [f64],
+    vel: &mut [f64],
+) {
     let mut r = att.position;
     for k in 0..chain.links() {
         r -= up::<D>() * chain.lengths()[k];

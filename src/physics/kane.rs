@@ -44,7 +44,11 @@ impl PlanarKane {
 
     /// Node positions and velocities of nodes 1..n for attachment position `p0` and velocity
     /// `v0` (each in (x, z)).
-    pub fn nodes(&self, p0: Vector2<f64>, v0: Vector2<f64>) -> (Vec<Vector2<f64>>, Vec<Vector2<f64>>) {
+    pub fn nodes(
+        &self,
+        p0: Vector2<f64>,
+        v0: Vector2<f64>,
+    ) -> (Vec<Vector2<f64>>, Vec<Vector2<f64>>) {
         let (mut p, mut v) = (p0, v0);
         let mut pos = Vec::new();
         let mut vel = Vec::new();
@@ -67,7 +71,13 @@ impl PlanarKane {
             s[i] = s[i + 1] + self.mass[i];
             f_below[i] = f_below[i + 1] + force[i];
         }
-        let (l, ld, ldd, th, thd) = (&self.length, &self.length_dot, &self.length_ddot, &self.theta, &self.theta_dot);
+        let (l, ld, ldd, th, thd) = (
+            &self.length,
+            &self.length_dot,
+            &self.length_ddot,
+            &self.theta,
+            &self.theta_dot,
+        );
         let mut m = DMatrix::<f64>::zeros(n, n);
         let mut b = DVector::<f64>::zeros(n);
         for j in 0..n {
@@ -81,6 +91,8 @@ impl PlanarKane {
             }
             b[j] = l[j] * rhs;
         }
-        m.lu().solve(&b).expect("the Kane mass matrix is positive definite")
+        m.lu()
+            .solve(&b)
+            .expect("the Kane mass matrix is positive definite")
     }
 }

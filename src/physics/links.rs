@@ -49,8 +49,16 @@ impl LinkSolver {
         let mut prev_x = 0.0;
         for k in 0..n {
             let diag = dirs[k].norm_squared() * (inv_mass[k + 1] + inv_mass[k]);
-            let lower = if k > 0 { -dirs[k].dot(&dirs[k - 1]) * inv_mass[k] } else { 0.0 };
-            let upper = if k + 1 < n { -dirs[k].dot(&dirs[k + 1]) * inv_mass[k + 1] } else { 0.0 };
+            let lower = if k > 0 {
+                -dirs[k].dot(&dirs[k - 1]) * inv_mass[k]
+            } else {
+                0.0
+            };
+            let upper = if k + 1 < n {
+                -dirs[k].dot(&dirs[k + 1]) * inv_mass[k + 1]
+            } else {
+                0.0
+            };
             let denom = diag - lower * prev_c;
             let ck = upper / denom;
             let xk = (rhs[k] - lower * prev_x) / denom;
@@ -81,7 +89,9 @@ mod tests {
                 Vector3::new(a.sin(), (0.7 * a).cos() * 0.2, -a.cos()) * (1.0 + 0.1 * k as f64)
             })
             .collect();
-        let inv_mass: Vec<f64> = std::iter::once(0.0).chain((1..=n).map(|i| 1.0 / (0.5 + i as f64))).collect();
+        let inv_mass: Vec<f64> = std::iter::once(0.0)
+            .chain((1..=n).map(|i| 1.0 / (0.5 + i as f64)))
+            .collect();
         let mut a = DMatrix::<f64>::zeros(n, n);
         for k in 0..n {
             a[(k, k)] = dirs[k].norm_squared() * (inv_mass[k + 1] + inv_mass[k]);
@@ -96,7 +106,12 @@ mod tests {
         let mut x: Vec<f64> = b.iter().copied().collect();
         LinkSolver::new(n).solve(&dirs, &inv_mass, &mut x);
         for k in 0..n {
-            assert!((x[k] - dense[k]).abs() < 1e-12 * dense.amax(), "{k}: {} vs {}", x[k], dense[k]);
+            assert!(
+                (x[k] - dense[k]).abs() < 1e-12 * dense.amax(),
+                "{k}: {} vs {}",
+                x[k],
+                dense[k]
+            );
         }
     }
 }
