@@ -315,7 +315,7 @@ impl Instance {
             Vr::EnvGravity => p.gravity,
             Vr::EnvAirDensity => p.air_density,
             Vr::SolverTolerance => p.tolerance,
-            Vr::TetherLength if self.state == State::Instantiated => p.length,
+            Vr::TetherLength if matches!(self.state, State::Instantiated | State::InitializationMode) => p.length,
             Vr::SolverLengthError => self.simulation()?.length_error(),
             _ => {
                 let o = self.simulation()?.outputs();

@@ -9,6 +9,9 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave, addLoggerProxy, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from ctypes import byref
 
+#: fmi2StatusKind fmi2LastSuccessfulTime.
+fmi2LastSuccessfulTime = 2
+
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 FMU_PATH = os.environ.get("TETHER_FMU", os.path.join(ROOT, "target", "fmu", "Tether.fmu"))
 
@@ -21,12 +24,15 @@ OUTPUTS = ["body.x", "body.y", "body.z", "body.vx", "body.vy", "body.vz",
 class Tether:
     """One instance of the FMU, with values addressed by name."""
 
-    def __init__(self, name="tether", fmu_path=FMU_PATH, logging_on=False):
+    def __init__(self, name="tether", fmu_path=FMU_PATH, logging_on=False, guid=None, log=None):
+        """Instantiates the FMU. `guid` overrides the model description's GUID (to test the
+        FMU's refusal); `log` is an optional list to collect log lines in, which the caller
+        keeps even when instantiation fails (FMPy raises if fmi2Instantiate returns NULL)."""
         self.md = read_model_description(fmu_path)
         self.vars = {v.name: v for v in self.md.modelVariables}
         self.dir = extract(fmu_path)
         #: (status, category, message) of every log line the FMU sent.
-        self.log = []
+        self.log = [] if log is None else log
 
         def record(env, instance, status, category, message):
             self.log.append((status, category.decode(), message.decode()))
@@ -35,10 +41,15 @@ class Tether:
         self._logger = fmi2CallbackLoggerTYPE(record)
         self._callbacks.logger = self._logger
         addLoggerProxy(byref(self._callbacks))
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
+        self.fmu = FMU2Slave(guid=self.md.guid if guid is None else guid, unzipDirectory=self.dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier,
                              instanceName=name)
-        self.fmu.instantiate(loggingOn=logging_on, callbacks=self._callbacks)
+        try:
+            self.fmu.instantiate(loggingOn=logging_on, callbacks=self._callbacks)
+        except Exception:
+            shutil.rmtree(self.dir, ignore_errors=True)
+            raise
+        self.closed = False
         self.time = 0.0
 
     def vr(self, name):
@@ -62,6 +73,24 @@ class Tether:
     def get(self, *names):
         return np.array(self.fmu.getReal([self.vr(n) for n in names]))
 
+    def get_integer(self, *names):
+        return list(self.fmu.getInteger([self.vr(n) for n in names]))
+
+    def get_boolean(self, *names):
+        return list(self.fmu.getBoolean([self.vr(n) for n in names]))
+
+    def outputs(self):
+        """All interface outputs as a dict."""
+        return dict(zip(OUTPUTS, self.get(*OUTPUTS)))
+
+    def last_successful_time(self):
+        """fmi2GetRealStatus(fmi2LastSuccessfulTime)."""
+        return self.fmu.getRealStatus(fmi2LastSuccessfulTime)
+
+    def log_since(self, n):
+        """Log lines after the first n."""
+        return self.log[n:]
+
     def initialize(self, parameters=None, inputs=None, start=0.0):
         self.fmu.setupExperiment(startTime=start)
         if parameters:
@@ -77,9 +106,16 @@ class Tether:
         self.time += h
         return status
 
-    def close(self):
+    def close(self, terminate=True):
+        """Terminates (unless `terminate` is false, e.g. in the Error state, where
+        fmi2Terminate is not allowed) and frees the instance and its unzipped files.
+        A second call does nothing."""
+        if self.closed:
+            return
+        self.closed = True
         try:
-            self.fmu.terminate()
+            if terminate:
+                self.fmu.terminate()
         finally:
             self.fmu.freeInstance()
             shutil.rmtree(self.dir, ignore_errors=True)
