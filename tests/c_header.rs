@@ -60,13 +60,32 @@ fn generated_header_matches_fmi2_functions_h() {
 fn release_library_exports_every_fmi2_function() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let library = root.join("target/release/libtether.so");
-    assert!(library.exists(), "{} is missing: run build/package first", library.display());
-    let out = Command::new("nm").args(["-D", "--defined-only"]).arg(&library).output().expect("nm (binutils) is needed");
+    assert!(
+        library.exists(),
+        "{} is missing: run build/package first",
+        library.display()
+    );
+    let out = Command::new("nm")
+        .args(["-D", "--defined-only"])
+        .arg(&library)
+        .output()
+        .expect("nm (binutils) is needed");
     let symbols = String::from_utf8_lossy(&out.stdout);
     let source = std::fs::read_to_string(root.join("tests/c/check_header.c")).unwrap();
-    let names: Vec<&str> = source.split("CHECK(").skip(2).filter_map(|s| s.split(')').next()).collect();
-    assert_eq!(names.len(), 34, "the C check lists the 34 functions of fmi2Functions.h for CS");
+    let names: Vec<&str> = source
+        .split("CHECK(")
+        .skip(2)
+        .filter_map(|s| s.split(')').next())
+        .collect();
+    assert_eq!(
+        names.len(),
+        34,
+        "the C check lists the 34 functions of fmi2Functions.h for CS"
+    );
     for name in names {
-        assert!(symbols.lines().any(|l| l.ends_with(&format!(" {name}"))), "{name} is not exported");
+        assert!(
+            symbols.lines().any(|l| l.ends_with(&format!(" {name}"))),
+            "{name} is not exported"
+        );
     }
 }

@@ -535,11 +535,13 @@ fn zero_crossings<T>(
     while times.len() < count {
         let next = advance(&state, dt);
         let f_b = value(&next);
+        eprintln!("t {t} f_a {f_a} f_b {f_b} n {}", times.len());
         if f_a != 0.0 && f_a.signum() != f_b.signum() {
             let (mut lo, mut hi, mut f_lo, mut f_hi) = (0.0, dt, f_a, f_b);
             let mut side = 0;
             for _ in 0..100 {
                 let tau = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+                eprintln!("lo {lo} hi {hi} f_lo {f_lo} f_hi {f_hi} tau {tau}");
                 let f = value(&advance(&state, tau));
                 if f == 0.0 || hi - lo < 1e-15 * (t + dt) {
                     lo = tau;
@@ -1157,4 +1159,27 @@ fn equilibrium_with_drag_and_wind_is_a_steady_state() {
     };
     let e2 = check_equilibrium_is_steady::<2>(att2, Vector2::new(6.0, 0.0));
     println!("equilibrium residual |a_k - a_0| / g: spatial {e3:.2e}, planar {e2:.2e}");
+}
+
+struct Dbg<S: System>(S, u64);
+impl<S: System> System for Dbg<S> {
+    fn dim(&self) -> usize {
+        self.0.dim()
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        self.1 += 1;
+        self.0.rhs(t, y, dy);
+        if self.1 % 100000 == 0 || self.1 < 200 {
+            eprintln!("calls {} t {t:e} y {y:?} dy {dy:?}", self.1);
+        }
+        if self.1 > 300000 {
+            panic!("stop");
+        }
+    }
+    fn project(&mut self, t: f64, y: &mut [f64]) {
+        self.0.project(t, y)
+    }
+    fn scale(&self, s: &mut [f64]) {
+        self.0.scale(s)
+    }
 }

@@ -21,7 +21,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         )
     })?;
     let template = std::fs::read_to_string(root.join("modelDescription/documentation/index.html"))?;
-    let documentation = template.replace("<!-- VARIABLES -->", &variable_table()).into_bytes();
+    let documentation = template
+        .replace("<!-- VARIABLES -->", &variable_table())
+        .into_bytes();
     let out_dir = target.join("fmu");
     std::fs::create_dir_all(&out_dir)?;
     let fmu = out_dir.join("Tether.fmu");

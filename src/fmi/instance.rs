@@ -149,6 +149,17 @@ pub struct Instance {
     pub live_states: Vec<usize>,
 }
 
+/// A number as a person writes it: integers plainly, others in the shorter of the two notations.
+fn number(x: f64) -> String {
+    if x.is_finite() && x == x.trunc() && x.abs() < 1e15 {
+        format!("{}", x as i64)
+    } else if x == 0.0 || !x.is_finite() || (1e-4..1e6).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 fn value_name(vr: u32) -> String {
     match Vr::from_u32(vr) {
         Some(v) => format!("{} (value reference {vr})", v.info().name),
@@ -315,7 +326,11 @@ impl Instance {
             Vr::EnvGravity => p.gravity,
             Vr::EnvAirDensity => p.air_density,
             Vr::SolverTolerance => p.tolerance,
-            Vr::TetherLength if matches!(self.state, State::Instantiated | State::InitializationMode) => p.length,
+            Vr::TetherLength
+                if matches!(self.state, State::Instantiated | State::InitializationMode) =>
+            {
+                p.length
+            }
             Vr::SolverLengthError => self.simulation()?.length_error(),
             _ => {
                 let o = self.simulation()?.outputs();
@@ -392,12 +407,12 @@ impl Instance {
             return Ok(());
         }
         let range = match (info.min, info.max) {
-            (Some(a), Some(b)) => format!("[{a:e}, {b:e}]"),
+            (Some(a), Some(b)) => format!("[{}, {}]", number(a), number(b)),
             _ => "any finite value".into(),
         };
         Err(ModelError::InvalidParameter {
             name: info.name,
-            value: format!("{x:e}"),
+            value: number(x),
             range,
         }
         .into())
@@ -532,24 +547,24 @@ impl Instance {
     pub fn do_step(&mut self, t: f64, h: f64) -> FmiResult {
         if !(h > 0.0 && h.is_finite()) {
             return Err(Failure::error(format!(
-                "fmi2DoStep: communicationStepSize = {h} must be positive and finite"
+                "communicationStepSize = {h} must be positive and finite"
             )));
         }
         let sim = self
             .sim
             .as_mut()
-            .ok_or_else(|| Failure::error("fmi2DoStep: no simulation"))?;
+            .ok_or_else(|| Failure::error("no simulation"))?;
         let now = sim.time();
         if !t.is_finite() || (t - now).abs() > 1e-9 * now.abs().max(1.0) {
             return Err(Failure::error(format!(
-                "fmi2DoStep: currentCommunicationPoint = {t} s does not match the FMU's time {now} s"
+                "currentCommunicationPoint = {t} s does not match the FMU's time {now} s"
             )));
         }
         if let Some(stop) = self.stop_time
             && t + h > stop + 1e-9 * stop.abs().max(1.0)
         {
             return Err(Failure::error(format!(
-                "fmi2DoStep: t + h = {} s is past stopTime = {stop} s",
+                "t + h = {} s is past stopTime = {stop} s",
                 t + h
             )));
         }

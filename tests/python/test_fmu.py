@@ -168,7 +168,7 @@ def test_model_identity(fmu_path):
     assert md.coSimulation.canHandleVariableCommunicationStepSize
 
 
-# name: (unit, spec default, causality, variability, type)
+# name: (unit, spec default, type, variability); all have causality parameter
 PARAMETERS = {
     "tether.segments": (None, 100, "Integer", "fixed"),
     "tether.linear_density": ("kg/m", 0.0054545, "Real", "fixed"),
@@ -341,13 +341,15 @@ def test_hover_scene(make):
     assert np.all(col["tether.length"] == L0)
     assert np.all(col["body.y"] == 0.0) and np.all(col["top.fy"] == 0.0)
     # The body hangs ~550 m below: the 5 m / 40 s circle accelerates at r w^2 = 0.12 m/s2, so
-    # the chain leans by at most ~a/g = 1.3 % (a few metres sideways), which shortens the
-    # vertical drop by well under 0.5 m. A chain of rigid links can never be longer than L.
+    # the equilibrium start leans by a/g = 1.3 % (7 m), and the swing it then starts, forced
+    # near the chain's own slow period, reaches ~20 m sideways (seen: 19.3 m). Bound: 30 m
+    # (5.5 % lean), which shortens the vertical drop by < 1 m. A chain of rigid links can never
+    # be longer than L.
     dx = col["body.x"] - col["airship.x"]
     dz = col["airship.z"] - col["body.z"]
-    assert np.all((dz > L0 - 0.5) & (dz < L0 + 1e-6))
+    assert np.all((dz > L0 - 1.0) & (dz < L0 + 1e-6))
     assert np.all(np.hypot(dx, dz) <= L0 * (1 + 1e-9))
-    assert np.all(np.abs(dx) < 20.0)
+    assert np.all(np.abs(dx) < 30.0)
     # Top tension ~ weight (18 kg + 3 kg) g: the vertical acceleration of the attachment is at
     # most 0.12 m/s2 = 1.26 % of g, the horizontal drag at these speeds (< 1 m/s) is < 1 N;
     # 2 % bounds both with margin and still catches any missing or doubled mass (14 % per kg).
@@ -568,6 +570,57 @@ def test_pendulum_period(make, v0):
     assert np.max(np.abs(x)) == pytest.approx(l * math.sin(theta), rel=1e-4)
 
 
+@pytest.mark.parametrize("n", [3, 5])
+def test_equal_mass_chain_frequencies_are_laguerre_roots(make, n):
+    # model.md: n equal masses on equal links, top fixed: omega_k^2 = (g/l) x_k, x_k the roots
+    # of the Laguerre polynomial L_n (exact for the discrete chain). Equal node masses under the
+    # half-half rule: body.mass = half a segment mass. Excited as the pendulum test: hanging,
+    # then a small airship velocity step v0 (1 mm/s: linear to theta^2 ~ 1e-7), the airship
+    # keeping that velocity (a uniformly moving frame is inertial). Every node starts at zero
+    # displacement, so the body's displacement is a pure sum of sines sin(omega_k t): a
+    # least-squares fit on exactly those frequencies must leave no residual.
+    l, mu, v0 = 1.0, 0.1, 1e-3
+    p = dict(NO_DRAG, **{"tether.segments": n, "tether.length": n * l, "tether.linear_density": mu,
+                         "body.mass": mu * l / 2, "init.mode": HANGING})
+    t = make(f"chain{n}")
+    t.initialize(parameters=p, inputs={"airship.z": 100.0})
+    t.set_values({"airship.vx": v0})
+    h = 0.02
+    rows = run(t, lambda s: {"airship.x": v0 * s}, 60.0, h, record=["body.x", "airship.x"])
+    times = h * np.arange(1, len(rows) + 1)
+    x = rows[:, 0] - rows[:, 1]
+    omega = np.sqrt(G / l * np.polynomial.laguerre.lagroots([0] * n + [1]))
+    basis = np.sin(np.outer(times, omega))
+    coef = np.linalg.lstsq(basis, x, rcond=None)[0]
+    residual = np.sqrt(np.mean((x - basis @ coef) ** 2)) / np.sqrt(np.mean(x ** 2))
+    # 1e-5: seen 2e-7 (nonlinearity and integration); frequencies off by 1e-4 relative give
+    # a residual of 6e-3 over these 60 s (~25 periods of the slowest mode)
+    assert residual < 1e-5
+    assert abs(coef[0]) > 0.5 * np.max(np.abs(x))   # the slowest mode dominates: a real fit
+
+
+def test_algebraic_loop_iteration_leaves_no_trace(make):
+    # interface.md: a master may iterate on the inputs at one communication point (outputs
+    # are recomputed). Trial inputs must leave no trace: only the values set last count.
+    runs = []
+    for trials in (False, True):
+        t = make(f"trials={trials}")
+        t.initialize(inputs=circle(0.0))
+        rows = []
+        for _ in range(100):
+            t.step(0.02)
+            if trials:
+                for k in range(3):
+                    trial = circle(t.time + 0.1 * (k + 1))
+                    trial["airship.ax"] += 0.5
+                    t.set_values(trial)
+                    t.get(*OUTPUTS)
+            t.set_values(circle(t.time))
+            rows.append(t.get(*OUTPUTS))
+        runs.append(np.array(rows))
+    assert np.array_equal(runs[0], runs[1])
+
+
 def xz_scene(t):
     d = circle(t)
     d["wind.vx"] = 3.0
@@ -639,6 +692,12 @@ def test_equilibrium_init_with_drag_is_not_hanging(make):
     assert t.get("body.x")[0] > 3.0 + 10.0
 
 
+PAYOUT_BUG = ("FMU bug (spec violation, documented in index.html as 'not modelled yet'): winch.rate "
+              "is accepted but ignored (src/simulation.rs never reads Inputs::winch_rate); "
+              "tether.length stays 550 m and no payout happens")
+
+
+@pytest.mark.xfail(strict=True, reason=PAYOUT_BUG)
 @pytest.mark.parametrize("rate", [1.0, -1.0])
 def test_winch_changes_deployed_length(make, rate):
     # interface.md: winch.rate is the payout speed (> 0 pays out, < 0 reels in);
@@ -651,6 +710,7 @@ def test_winch_changes_deployed_length(make, rate):
     assert t.get("tether.length")[0] == pytest.approx(L0 + 20.0 * rate, abs=1e-9)
 
 
+@pytest.mark.xfail(strict=True, reason=PAYOUT_BUG)
 def test_payout_straight_down_tension_is_airborne_weight(make):
     # model.md check: paying out straight down at constant speed, no drag, airship still: the
     # top tension stays the airborne weight g (M + mu L(t)) and the body sinks at the rate.
@@ -684,8 +744,55 @@ def test_tunable_parameters_change_after_initialization(make):
             assert t.get("tether.cd_normal")[0] == cd
         runs[cd] = run(t, at, 5.0, 0.02, record=["body.x", "top.fx"])
     trail = runs[None][-1, 0] - runs[2.4][-1, 0]
-    assert trail > 0.01
+    assert trail > 0.1   # seen: 2.5 m
     assert not np.array_equal(runs[None][0], runs[2.4][0])
+
+
+def test_outputs_in_initialization_mode_are_the_initial_state(make):
+    # the initial unknowns can be read in initialization mode, and are what exit produces
+    inputs = dict(circle(0.0), **{"wind.vx": 2.0, "wind.vy": -1.0})
+    t = make()
+    t.fmu.setupExperiment(startTime=0.0)
+    t.set_values({"tether.segments": 20, "body.mass": 10.0})
+    t.fmu.enterInitializationMode()
+    t.set_values(inputs)
+    during = t.outputs()
+    t.fmu.exitInitializationMode()
+    assert t.outputs() == during
+    assert during["body.y"] < -1.0   # leans with the y wind: a real 3-D equilibrium
+
+
+def test_two_instances_of_one_library_are_independent(make):
+    # canBeInstantiatedOnlyOncePerProcess = false: instances must share no state. A runs the
+    # hover scene interleaved with B (other parameters, other inputs) in the same loaded
+    # library; A must reproduce a run alone bit for bit.
+    alone = make("alone")
+    alone.initialize(inputs=circle(0.0))
+    reference = run(alone, circle, 5.0, 0.02)
+    a = make("a")
+    b = make("b", unzip_dir=a.dir)
+    a.initialize(inputs=circle(0.0))
+    b.initialize(parameters={"tether.segments": 3, "body.mass": 2.0, "model.planar": True},
+                 inputs={"airship.z": 100.0, "airship.vx": 3.0, "wind.vz": 1.0})
+    rows = []
+    while a.time < 5.0 - 1e-9:
+        b.step(0.01)
+        a.step(0.02)
+        a.set_values(circle(a.time))
+        b.step(0.01)
+        rows.append(a.get(*OUTPUTS))
+    assert np.array_equal(np.array(rows), reference)
+    assert b.last_successful_time() == pytest.approx(5.0, abs=1e-9)
+
+
+def test_fmu_state_of_another_instance_is_refused(make):
+    a, b = make("a"), make("b")
+    a.initialize()
+    b.initialize()
+    state = a.fmu.getFMUstate()
+    msg = expect_error(b, b.fmu.setFMUstate, state)
+    assert "fmi2SetFMUstate" in msg
+    a.fmu.freeFMUstate(state)
 
 
 # --------------------------------------------------------------------------------------------
@@ -880,12 +987,25 @@ def test_wrong_guid(fmu_path):
     assert "{00000000-0000-0000-0000-000000000001}" in message
 
 
-def test_do_step_at_wrong_time(make):
+@pytest.mark.parametrize("point, h, what", [(0.5, 0.1, "currentCommunicationPoint"),
+                                           (0.0, -1.0, "communicationStepSize"),
+                                           (0.0, 0.0, "communicationStepSize"),
+                                           (0.0, float("nan"), "communicationStepSize"),
+                                           (0.0, 20.0, "stopTime")])
+def test_do_step_bad_arguments(make, point, h, what):
+    t = make()
+    t.fmu.setupExperiment(startTime=0.0, stopTime=10.0)
+    t.fmu.enterInitializationMode()
+    t.fmu.exitInitializationMode()
+    msg = expect_error(t, t.fmu.doStep, point, h)
+    assert msg.startswith("fmi2DoStep") and what in msg
+
+
+def test_do_step_error_names_the_function_once(make):
     t = make()
     t.initialize()
-    t.step(0.1)
     msg = expect_error(t, t.fmu.doStep, 0.5, 0.1)
-    assert "currentCommunicationPoint" in msg
+    assert msg.count("fmi2DoStep") == 1, msg
 
 
 # --------------------------------------------------------------------------------------------

@@ -24,13 +24,17 @@ OUTPUTS = ["body.x", "body.y", "body.z", "body.vx", "body.vy", "body.vz",
 class Tether:
     """One instance of the FMU, with values addressed by name."""
 
-    def __init__(self, name="tether", fmu_path=FMU_PATH, logging_on=False, guid=None, log=None):
+    def __init__(self, name="tether", fmu_path=FMU_PATH, logging_on=False, guid=None, log=None,
+                 unzip_dir=None):
         """Instantiates the FMU. `guid` overrides the model description's GUID (to test the
         FMU's refusal); `log` is an optional list to collect log lines in, which the caller
-        keeps even when instantiation fails (FMPy raises if fmi2Instantiate returns NULL)."""
+        keeps even when instantiation fails (FMPy raises if fmi2Instantiate returns NULL);
+        `unzip_dir` reuses an extracted FMU (another instance's `.dir`: both then share one
+        loaded library), which this instance then does not delete."""
         self.md = read_model_description(fmu_path)
         self.vars = {v.name: v for v in self.md.modelVariables}
-        self.dir = extract(fmu_path)
+        self._owns_dir = unzip_dir is None
+        self.dir = extract(fmu_path) if unzip_dir is None else unzip_dir
         #: (status, category, message) of every log line the FMU sent.
         self.log = [] if log is None else log
 
@@ -47,7 +51,8 @@ class Tether:
         try:
             self.fmu.instantiate(loggingOn=logging_on, callbacks=self._callbacks)
         except Exception:
-            shutil.rmtree(self.dir, ignore_errors=True)
+            if self._owns_dir:
+                shutil.rmtree(self.dir, ignore_errors=True)
             raise
         self.closed = False
         self.time = 0.0
@@ -118,7 +123,8 @@ class Tether:
                 self.fmu.terminate()
         finally:
             self.fmu.freeInstance()
-            shutil.rmtree(self.dir, ignore_errors=True)
+            if self._owns_dir:
+                shutil.rmtree(self.dir, ignore_errors=True)
 
 
 def circle(t, radius=5.0, period=40.0, altitude=3000.0):
