@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{6e44aec7-0f56-b33b-7faf-d5e2298869cc}" description="Finite-segment tether with an end body (rigid links, lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{dba85efb-c39e-8338-d3bd-e672d9177a3d}" description="Finite-segment tether with an end body (rigid links, lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tether" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="false" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -169,6 +169,18 @@
       <Integer/>
     </ScalarVariable>
     <ScalarVariable name="solver.length_error" valueReference="39" description="largest relative link-length error of the state (constraint drift)" causality="local" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="winch.min_length" valueReference="40" description="deployed length at which reel-in stops (with one warning)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.001" max="1000000.0" start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="winch.max_length" valueReference="41" description="deployed length at which payout stops (with one warning)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.001" max="1000000.0" start="10000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="winch.remesh_events" valueReference="42" description="splits and merges of the first segment so far" causality="local" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="winch.remesh_jump" valueReference="43" description="largest relative jump in top tension caused by a split or merge so far" causality="local" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
   </ModelVariables>

@@ -171,6 +171,15 @@ impl Dopri5 {
         let mut t = t0;
         sys.rhs(t, y, &mut self.k[0]);
         self.stats.evaluations += 1;
+        if t1 - t0 <= 16.0 * f64::EPSILON * t0.abs().max(1.0) {
+            // A sliver below the time resolution (left between an event and the end of a
+            // communication step): one Euler step is exact to round-off there.
+            for (yi, ki) in y.iter_mut().zip(&self.k[0]) {
+                *yi += (t1 - t0) * ki;
+            }
+            sys.project(t1, y);
+            return Ok(());
+        }
         let mut h = if self.next_step > 0.0 {
             self.next_step
         } else {

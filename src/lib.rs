@@ -17,6 +17,7 @@ pub mod fmi;
 pub mod integrator;
 pub mod model_description;
 pub mod params;
+pub mod payout;
 pub mod physics;
 pub mod simulation;
 pub mod variables;

@@ -57,6 +57,10 @@ pub struct Parameters {
     pub init_mode: InitMode,
     /// `solver.tolerance`: relative accuracy target of the internal integration.
     pub tolerance: f64,
+    /// `winch.min_length`: deployed length at which reel-in stops, m.
+    pub min_length: f64,
+    /// `winch.max_length`: deployed length at which payout stops, m.
+    pub max_length: f64,
 }
 
 impl Default for Parameters {
@@ -76,6 +80,8 @@ impl Default for Parameters {
             planar: false,
             init_mode: InitMode::Equilibrium,
             tolerance: 1e-6,
+            min_length: 1.0,
+            max_length: 10_000.0,
         }
     }
 }
@@ -83,6 +89,12 @@ impl Default for Parameters {
 impl Parameters {
     /// Checks the combinations that single-value ranges cannot.
     pub fn check_consistency(&self) -> Result<(), ModelError> {
+        if !(self.min_length <= self.length && self.length <= self.max_length) {
+            return Err(ModelError::InconsistentParameters(format!(
+                "tether.length = {} m must lie between winch.min_length = {} m and winch.max_length = {} m",
+                self.length, self.min_length, self.max_length
+            )));
+        }
         if self.segments > 1 && self.linear_density <= 0.0 {
             return Err(ModelError::InconsistentParameters(format!(
                 "tether.linear_density = {} with tether.segments = {}: inner nodes would be massless; \

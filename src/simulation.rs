@@ -6,6 +6,7 @@ use nalgebra::Vector3;
 use crate::error::ModelError;
 use crate::integrator::{Dopri5, Stats, System};
 use crate::params::{InitMode, Parameters};
+use crate::payout::{Event, Winch};
 use crate::physics::chain::{Attachment, Chain, Vector};
 use crate::physics::equilibrium;
 
@@ -86,6 +87,19 @@ struct StepSystem<'a, const D: usize> {
     wind: Vector<D>,
     pos_scale: f64,
     vel_scale: f64,
+    /// First-link length at `top_t0`, m, and its constant rate, m/s.
+    top_length: f64,
+    top_t0: f64,
+    top_rate: f64,
+}
+
+impl<const D: usize> StepSystem<'_, D> {
+    /// Puts the first link at its length at time `t` and returns the attachment there.
+    fn at(&mut self, t: f64) -> Attachment<D> {
+        let l1 = self.top_length + self.top_rate * (t - self.top_t0);
+        self.chain.set_top(l1, self.top_rate, 0.0);
+        self.att0.advanced(t - self.t0)
+    }
 }
 
 impl<const D: usize> System for StepSystem<'_, D> {
@@ -94,7 +108,7 @@ impl<const D: usize> System for StepSystem<'_, D> {
     }
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         let m = D * self.chain.links();
-        let att = self.att0.advanced(t - self.t0);
+        let att = self.at(t);
         let (pos, vel) = y.split_at(m);
         let (dpos, dvel) = dy.split_at_mut(m);
         dpos.copy_from_slice(vel);
@@ -102,7 +116,7 @@ impl<const D: usize> System for StepSystem<'_, D> {
     }
     fn project(&mut self, t: f64, y: &mut [f64]) {
         let m = D * self.chain.links();
-        let att = self.att0.advanced(t - self.t0);
+        let att = self.at(t);
         let (pos, vel) = y.split_at_mut(m);
         self.chain.project(&att, pos, vel);
     }
@@ -148,9 +162,11 @@ impl<const D: usize> Engine<D> {
         })
     }
 
-    fn outputs(&mut self, inputs: &Inputs) -> Outputs {
+    fn outputs(&mut self, inputs: &Inputs, winch: &Winch) -> Outputs {
         let m = D * self.chain.links();
         let att = attachment::<D>(inputs);
+        let rate = winch.effective_rate(inputs.winch_rate, self.chain.total_length());
+        self.chain.set_top(self.chain.lengths()[0], rate, 0.0);
         let wind = embed::<D>(&inputs.wind);
         self.scratch.copy_from_slice(&self.y);
         let (pos, vel) = self.scratch.split_at_mut(m);
@@ -174,31 +190,132 @@ impl<const D: usize> Engine<D> {
             .collect()
     }
 
-    fn step(&mut self, t: f64, h: f64, inputs: &Inputs, tol: f64) -> Result<(), ModelError> {
+    /// Projects the state onto the constraints at the attachment `att`.
+    fn project(&mut self, att: &Attachment<D>) {
         let m = D * self.chain.links();
-        let att0 = attachment::<D>(inputs);
-        {
-            let (pos, vel) = self.y.split_at_mut(m);
-            self.chain.project(&att0, pos, vel);
+        let (pos, vel) = self.y.split_at_mut(m);
+        self.chain.project(att, pos, vel);
+    }
+
+    /// Top tension (N) of the current state at attachment `att`.
+    fn top_tension(&mut self, att: &Attachment<D>, wind: &Vector<D>) -> f64 {
+        let m = D * self.chain.links();
+        let (pos, vel) = self.y.split_at(m);
+        self.chain.evaluate(att, wind, pos, vel, &mut self.acc);
+        self.chain.top_force(att).norm()
+    }
+
+    /// Applies a re-meshing or limit event at the attachment state `att`, and records the
+    /// relative jump in top tension a re-meshing causes.
+    fn apply(
+        &mut self,
+        event: Event,
+        att: &Attachment<D>,
+        wind: &Vector<D>,
+        winch: &mut Winch,
+        notices: &mut Vec<String>,
+    ) {
+        let before = self.top_tension(att, wind);
+        let m = D * self.chain.links();
+        match event {
+            Event::Split => {
+                let top = self.chain.lengths()[0] - winch.nominal;
+                let (pos, vel) = self.chain.split_top(top, att, &self.y[..m], &self.y[m..]);
+                self.y = [pos, vel].concat();
+            }
+            Event::Merge => {
+                let (pos, vel) = self.chain.merge_top(&self.y[..m], &self.y[m..]);
+                self.y = [pos, vel].concat();
+            }
+            Event::Limit(limit) => {
+                // Land the deployed length on the limit exactly and hold the winch there.
+                let others: f64 = self.chain.lengths()[1..].iter().sum();
+                self.chain.set_top(limit - others, 0.0, 0.0);
+                if !winch.at_limit {
+                    winch.at_limit = true;
+                    notices.push(format!(
+                        "winch stopped: the deployed length reached {limit} m (winch.min_length = {} m, \
+                         winch.max_length = {} m); the winch rate is ignored while it would go further",
+                        winch.min_length, winch.max_length
+                    ));
+                }
+            }
         }
-        let length = self.chain.total_length();
-        let mut sys = StepSystem {
-            att0,
-            t0: t,
-            wind: embed(&inputs.wind),
-            pos_scale: length,
-            vel_scale: (self.chain.properties().gravity * length).sqrt().max(1.0),
-            chain: &mut self.chain,
-        };
-        let result = self.stepper.integrate(&mut sys, t, t + h, &mut self.y, tol);
-        let t_end = result.map_or_else(|e| e.time(), |()| t + h);
-        self.drift = self
-            .chain
-            .length_error(&att0.advanced(t_end - t), &self.y[..m]);
-        result.map_err(|e| ModelError::StepFailed {
-            time: e.time(),
-            reason: e.to_string(),
-        })
+        let n = self.chain.links();
+        self.scratch.resize(2 * D * n, 0.0);
+        self.acc.resize(D * n, 0.0);
+        self.project(att);
+        if event != Event::Split && event != Event::Merge {
+            return;
+        }
+        let after = self.top_tension(att, wind);
+        winch.remesh_events += 1;
+        winch.remesh_jump = winch
+            .remesh_jump
+            .max((after - before).abs() / before.abs().max(1e-300));
+    }
+
+    /// Integrates from t to t + h, stopping at each re-meshing and limit event on the way.
+    fn step(
+        &mut self,
+        t: f64,
+        h: f64,
+        inputs: &Inputs,
+        tol: f64,
+        winch: &mut Winch,
+        notices: &mut Vec<String>,
+    ) -> Result<(), ModelError> {
+        let att0 = attachment::<D>(inputs);
+        let wind = embed::<D>(&inputs.wind);
+        let mut tau = 0.0;
+        loop {
+            let length = self.chain.total_length();
+            let rate = winch.effective_rate(inputs.winch_rate, length);
+            if rate != 0.0 {
+                winch.at_limit = false;
+            }
+            let l1 = self.chain.lengths()[0];
+            self.chain.set_top(l1, rate, 0.0);
+            let att = att0.advanced(tau);
+            self.project(&att);
+            let next = winch.next_event(l1, length, self.chain.links(), rate);
+            let (end, event) = match next {
+                Some((dt, event)) if tau + dt.max(0.0) < h => (tau + dt.max(0.0), Some(event)),
+                _ => (h, None),
+            };
+            if end > tau {
+                let mut sys = StepSystem {
+                    att0,
+                    t0: t,
+                    wind,
+                    pos_scale: length,
+                    vel_scale: (self.chain.properties().gravity * length).sqrt().max(1.0),
+                    top_length: l1,
+                    top_t0: t + tau,
+                    top_rate: rate,
+                    chain: &mut self.chain,
+                };
+                let t_end = if end == h { t + h } else { t + end };
+                let result = self
+                    .stepper
+                    .integrate(&mut sys, t + tau, t_end, &mut self.y, tol);
+                let reached = result.map_or_else(|e| e.time(), |()| t_end);
+                let att_end = sys.at(reached);
+                let m = D * self.chain.links();
+                self.drift = self.chain.length_error(&att_end, &self.y[..m]);
+                result.map_err(|e| ModelError::StepFailed {
+                    time: e.time(),
+                    reason: e.to_string(),
+                })?;
+            }
+            match event {
+                Some(event) => {
+                    tau = end;
+                    self.apply(event, &att0.advanced(tau), &wind, winch, notices);
+                }
+                None => return Ok(()),
+            }
+        }
     }
 }
 
@@ -225,6 +342,9 @@ pub struct Simulation {
     time: f64,
     inputs: Inputs,
     cached: Option<Outputs>,
+    winch: Winch,
+    /// Warnings raised by the last step, for the caller to log.
+    notices: Vec<String>,
 }
 
 impl Simulation {
@@ -236,12 +356,23 @@ impl Simulation {
         } else {
             AnyEngine::Spatial(Engine::new(&params, &inputs)?)
         };
+        let winch = Winch {
+            nominal: params.length / params.segments as f64,
+            min_length: params.min_length,
+            max_length: params.max_length,
+            at_limit: false,
+            slack: false,
+            remesh_events: 0,
+            remesh_jump: 0.0,
+        };
         Ok(Simulation {
             params,
             engine,
             time: start_time,
             inputs,
             cached: None,
+            winch,
+            notices: Vec::new(),
         })
     }
 
@@ -286,7 +417,8 @@ impl Simulation {
             return o;
         }
         let inputs = self.inputs;
-        let o = dispatch!(&mut self.engine, e => e.outputs(&inputs));
+        let winch = &self.winch;
+        let o = dispatch!(&mut self.engine, e => e.outputs(&inputs, winch));
         self.cached = Some(o);
         o
     }
@@ -298,13 +430,36 @@ impl Simulation {
     pub fn step(&mut self, h: f64) -> Result<(), ModelError> {
         let (t, tol, inputs) = (self.time, self.params.tolerance, self.inputs);
         self.cached = None;
-        let result = dispatch!(&mut self.engine, e => e.step(t, h, &inputs, tol));
+        let (winch, notices) = (&mut self.winch, &mut self.notices);
+        let result = dispatch!(&mut self.engine, e => e.step(t, h, &inputs, tol, winch, notices));
         match &result {
             Ok(()) => self.time = t + h,
             Err(ModelError::StepFailed { time, .. }) => self.time = *time,
             Err(_) => {}
         }
+        if result.is_ok() {
+            let o = self.outputs();
+            if o.min_tension < 0.0 && !self.winch.slack {
+                self.notices.push(format!(
+                    "tether.min_tension = {:.6} N < 0 at t = {} s: the rigid model is pushing (a real \
+                     tether would go slack; for example the body cannot fall as fast as the winch \
+                     pays out)",
+                    o.min_tension, self.time
+                ));
+            }
+            self.winch.slack = o.min_tension < 0.0;
+        }
         result
+    }
+
+    /// Takes the warnings raised since the last call (winch limits, slack episodes).
+    pub fn take_notices(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.notices)
+    }
+
+    /// Re-meshing events so far, and the largest relative jump in top tension one caused.
+    pub fn remesh(&self) -> (u64, f64) {
+        (self.winch.remesh_events, self.winch.remesh_jump)
     }
 
     /// Work done by the integrator so far.

@@ -292,13 +292,20 @@ fn laguerre_roots(n: usize) -> Vec<f64> {
 // 1. Dense Kane vs the O(n) solver
 // ---------------------------------------------------------------------------------------------
 
+/// The Kane mass matrix M_jk = S_max(j,k) l_j l_k cos(theta_j - theta_k), for its condition number.
+fn kane_mass_matrix(kane: &PlanarKane) -> DMatrix<f64> {
+    let n = kane.theta.len();
+    let s: Vec<f64> = (0..n).map(|k| kane.mass[k..].iter().sum()).collect();
+    DMatrix::from_fn(n, n, |j, k| {
+        s[j.max(k)] * kane.length[j] * kane.length[k] * (kane.theta[j] - kane.theta[k]).cos()
+    })
+}
+
 /// The O(n) maximal-coordinate solver reproduces theta'' and tensions of the dense Kane equations.
 #[test]
 fn fast_solver_matches_dense_kane_on_random_planar_states() {
-    // Note: `Chain` has no public way to set the first link's rate l'_1 (the private
-    // `top_rate` is always 0) and supports l'' = 0 only, so every state here has l' = l'' = 0.
     let mut rng = Rng(0x5eed_0001);
-    let (mut worst_acc, mut worst_tension): (f64, f64) = (0.0, 0.0);
+    let (mut worst_acc, mut worst_tension, mut worst_cond): (f64, f64, f64) = (0.0, 0.0, 0.0);
     let mut cases = 0;
     for case in 0..240 {
         let n = 1 + case % 12;
@@ -311,6 +318,19 @@ fn fast_solver_matches_dense_kane_on_random_planar_states() {
         };
         let props = draggy(rng.range(0.01, 1.0), rng.range(0.0, 20.0), atmosphere);
         let mut chain = Chain::<2>::new(props, lengths.clone());
+        // The first link's length may vary (payout and reel-in, l'_1 of either sign, with
+        // l''_1); every fourth state keeps it fixed. Paying out adds the thrust of the joining
+        // material to node 1's force, which `forces()` reports and Kane takes as external.
+        let (rate, accel) = if case % 4 == 0 {
+            (0.0, 0.0)
+        } else {
+            (rng.range(-3.0, 3.0), rng.range(-1.0, 1.0))
+        };
+        chain.set_top(lengths[0], rate, accel);
+        let mut length_dot = vec![0.0; n];
+        let mut length_ddot = vec![0.0; n];
+        length_dot[0] = rate;
+        length_ddot[0] = accel;
         // Three families: near hanging, moderate, and anywhere (folded chains included).
         let spread = [1e-3, 0.6, std::f64::consts::PI][case % 3];
         let omega = (G / nominal).sqrt();
@@ -320,8 +340,8 @@ fn fast_solver_matches_dense_kane_on_random_planar_states() {
                 .map(|_| rng.range(-2.0, 2.0) * omega * spread.min(1.0))
                 .collect(),
             length: lengths.clone(),
-            length_dot: vec![0.0; n],
-            length_ddot: vec![0.0; n],
+            length_dot,
+            length_ddot,
             mass: chain.masses()[1..].to_vec(),
         };
         let att = Attachment {
@@ -338,13 +358,15 @@ fn fast_solver_matches_dense_kane_on_random_planar_states() {
         let forces: Vec<Vector2<f64>> = chain.forces()[1..].to_vec();
         let dense = kane.theta_ddot(&forces, att.acceleration);
 
-        // theta''_k = u_k . (a_k - a_{k-1}) / l_k (l' = 0) from the O(n) accelerations.
+        // theta''_k = (u_k . (a_k - a_{k-1}) - 2 l'_k theta'_k) / l_k from the O(n) accelerations.
         let mut a_prev = att.acceleration;
         let mut scale_acc: f64 = 0.0;
         let mut err_acc: f64 = 0.0;
         for k in 0..n {
             let a = node::<2>(&acc, k);
-            let fast = kane.u(k).dot(&(a - a_prev)) / lengths[k];
+            let fast = (kane.u(k).dot(&(a - a_prev))
+                - 2.0 * kane.length_dot[k] * kane.theta_dot[k])
+                / lengths[k];
             a_prev = a;
             err_acc = err_acc.max((fast - dense[k]).abs());
             scale_acc = scale_acc.max(dense[k].abs());
@@ -354,12 +376,19 @@ fn fast_solver_matches_dense_kane_on_random_planar_states() {
         let l_min = lengths.iter().copied().fold(f64::INFINITY, f64::min);
         let scale_acc = scale_acc.max(G / l_min);
 
-        // Dense node accelerations a_k = a_0 + sum_{j<=k} l_j (theta''_j u_j - theta'_j^2 e_j),
+        // Dense node accelerations
+        // a_k = a_{k-1} + (l''_k - l_k theta'_k^2) e_k + (l_k theta''_k + 2 l'_k theta'_k) u_k,
         // then T_k = e_k . sum_{i>=k} (F_i - m_i a_i).
         let mut a = att.acceleration;
         let mut a_dense = Vec::with_capacity(n);
         for j in 0..n {
-            a += (kane.u(j) * dense[j] - kane.e(j) * kane.theta_dot[j].powi(2)) * lengths[j];
+            let (l, ld, ldd, w) = (
+                lengths[j],
+                kane.length_dot[j],
+                kane.length_ddot[j],
+                kane.theta_dot[j],
+            );
+            a += kane.e(j) * (ldd - l * w * w) + kane.u(j) * (l * dense[j] + 2.0 * ld * w);
             a_dense.push(a);
         }
         let mut below = Vector2::zeros();
@@ -371,25 +400,33 @@ fn fast_solver_matches_dense_kane_on_random_planar_states() {
             err_t = err_t.max((chain.tensions()[k] - t_dense).abs());
             scale_t = scale_t.max(t_dense.abs()).max(forces[k].norm());
         }
-        // Both solve the same well-posed linear problem in different coordinates; the dense
-        // LU on M (entries S l^2 with mass ratios up to ~1e3 and length ratios up to ~7, so
-        // cond(M) up to ~1e5) loses about log10(cond) digits, the Thomas solve only O(n eps).
-        // 1e-9 of the scale leaves a margin of ~100 over that worst case.
+        let sv = kane_mass_matrix(&kane).singular_values();
+        let cond = sv.max() / sv.min();
+        // Both solve the same well-posed linear problem in different coordinates: the dense
+        // LU loses about cond(M) eps (cond(M) reaches ~1e5 here, from node-mass ratios up to
+        // ~1e3 and link-length ratios up to ~7), the Thomas solve only O(n eps). 1e-9 of the
+        // scale is ~50 times the worst cond(M) eps.
         let (rel_acc, rel_t) = (err_acc / scale_acc, err_t / scale_t);
         assert!(
             rel_acc < 1e-9,
-            "case {case} (n = {n}, spread {spread}): theta'' error {rel_acc:e}"
+            "case {case} (n = {n}, spread {spread}, l'_1 = {rate}): theta'' error {rel_acc:e}, cond {cond:e}"
         );
         assert!(
             rel_t < 1e-9,
-            "case {case} (n = {n}, spread {spread}): tension error {rel_t:e}"
+            "case {case} (n = {n}, spread {spread}, l'_1 = {rate}): tension error {rel_t:e}, cond {cond:e}"
         );
         worst_acc = worst_acc.max(rel_acc);
         worst_tension = worst_tension.max(rel_t);
+        worst_cond = worst_cond.max(cond);
         cases += 1;
     }
+    assert!(
+        worst_cond < 1e6,
+        "the states are worse conditioned than the tolerance assumes: {worst_cond:e}"
+    );
     println!(
-        "dense Kane vs O(n), {cases} states: theta'' rel err {worst_acc:.2e}, tension rel err {worst_tension:.2e}"
+        "dense Kane vs O(n), {cases} states: theta'' rel err {worst_acc:.2e}, tension rel err \
+         {worst_tension:.2e}, worst cond(M) {worst_cond:.1e}"
     );
 }
 
@@ -519,60 +556,65 @@ fn static_hang_top_force_equals_total_weight() {
 // 3. Pendulum
 // ---------------------------------------------------------------------------------------------
 
-/// Times at which `value` changes sign after `start`, found by marching with steps of `dt` and
-/// refining each bracket by the Illinois variant of regula falsi on fresh re-integrations.
+/// Times at which `value` changes sign after `start`, found by marching with steps of `dt`
+/// (at most `max_steps` of them) and refining each bracket by the Illinois variant of regula
+/// falsi (bisection as a fallback) on fresh re-integrations from the start of the bracket.
 fn zero_crossings<T>(
     start: T,
     dt: f64,
     count: usize,
+    max_steps: usize,
     advance: impl Fn(&T, f64) -> T,
     value: impl Fn(&T) -> f64,
 ) -> Vec<f64> {
     let mut times = Vec::new();
     let mut state = start;
-    let mut t = 0.0;
     let mut f_a = value(&state);
-    while times.len() < count {
+    for step in 0..max_steps {
+        if times.len() == count {
+            break;
+        }
         let next = advance(&state, dt);
         let f_b = value(&next);
-        eprintln!("t {t} f_a {f_a} f_b {f_b} n {}", times.len());
         if f_a != 0.0 && f_a.signum() != f_b.signum() {
             let (mut lo, mut hi, mut f_lo, mut f_hi) = (0.0, dt, f_a, f_b);
             let mut side = 0;
-            for _ in 0..100 {
-                let tau = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
-                eprintln!("lo {lo} hi {hi} f_lo {f_lo} f_hi {f_hi} tau {tau}");
-                let f = value(&advance(&state, tau));
-                if f == 0.0 || hi - lo < 1e-15 * (t + dt) {
-                    lo = tau;
-                    hi = tau;
-                    break;
+            for _ in 0..60 {
+                let mut tau = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+                if !(tau > lo && tau < hi) {
+                    tau = 0.5 * (lo + hi);
                 }
-                if f.signum() == f_lo.signum() {
-                    lo = tau;
-                    f_lo = f;
+                let f = value(&advance(&state, tau));
+                if f == 0.0 {
+                    (lo, hi) = (tau, tau);
+                } else if f.signum() == f_lo.signum() {
+                    (lo, f_lo) = (tau, f);
                     if side == -1 {
                         f_hi *= 0.5;
                     }
                     side = -1;
                 } else {
-                    hi = tau;
-                    f_hi = f;
+                    (hi, f_hi) = (tau, f);
                     if side == 1 {
                         f_lo *= 0.5;
                     }
                     side = 1;
                 }
-                if (hi - lo) < 1e-14 * dt {
+                if hi - lo <= 1e-14 * dt {
                     break;
                 }
             }
-            times.push(t + 0.5 * (lo + hi));
+            times.push(step as f64 * dt + 0.5 * (lo + hi));
         }
         state = next;
-        t += dt;
         f_a = f_b;
     }
+    assert_eq!(
+        times.len(),
+        count,
+        "found only {} zero crossings",
+        times.len()
+    );
     times
 }
 
@@ -603,14 +645,15 @@ fn pendulum_period(l: f64, theta0: f64, tol: f64) -> f64 {
         y
     };
     // x of the mass crosses zero at T/4, 3T/4, ...: 8 crossings span 3.5 periods.
-    let times = zero_crossings(y0, t0 / 16.0, 8, advance, |y| y[0]);
+    let times = zero_crossings(y0, t0 / 16.0, 8, 200, advance, |y| y[0]);
     2.0 * (times[times.len() - 1] - times[0]) / (times.len() - 1) as f64
 }
 
 /// Exact period of the plane pendulum: T = 2 pi sqrt(l/g) / AGM(1, cos(theta0/2)).
 fn exact_pendulum_period(l: f64, theta0: f64) -> f64 {
     let (mut a, mut b) = (1.0_f64, (0.5 * theta0).cos());
-    while (a - b).abs() > 1e-16 * a {
+    // Quadratic convergence: 8 iterations reach round-off for any cos(theta0/2) > 1e-3.
+    for _ in 0..8 {
         (a, b) = (0.5 * (a + b), (a * b).sqrt());
     }
     2.0 * std::f64::consts::PI * (l / G).sqrt() / a
@@ -1159,27 +1202,4 @@ fn equilibrium_with_drag_and_wind_is_a_steady_state() {
     };
     let e2 = check_equilibrium_is_steady::<2>(att2, Vector2::new(6.0, 0.0));
     println!("equilibrium residual |a_k - a_0| / g: spatial {e3:.2e}, planar {e2:.2e}");
-}
-
-struct Dbg<S: System>(S, u64);
-impl<S: System> System for Dbg<S> {
-    fn dim(&self) -> usize {
-        self.0.dim()
-    }
-    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
-        self.1 += 1;
-        self.0.rhs(t, y, dy);
-        if self.1 % 100000 == 0 || self.1 < 200 {
-            eprintln!("calls {} t {t:e} y {y:?} dy {dy:?}", self.1);
-        }
-        if self.1 > 300000 {
-            panic!("stop");
-        }
-    }
-    fn project(&mut self, t: f64, y: &mut [f64]) {
-        self.0.project(t, y)
-    }
-    fn scale(&self, s: &mut [f64]) {
-        self.0.scale(s)
-    }
 }

@@ -326,12 +326,15 @@ impl Instance {
             Vr::EnvGravity => p.gravity,
             Vr::EnvAirDensity => p.air_density,
             Vr::SolverTolerance => p.tolerance,
+            Vr::WinchMinLength => p.min_length,
+            Vr::WinchMaxLength => p.max_length,
             Vr::TetherLength
                 if matches!(self.state, State::Instantiated | State::InitializationMode) =>
             {
                 p.length
             }
             Vr::SolverLengthError => self.simulation()?.length_error(),
+            Vr::WinchRemeshJump => self.simulation()?.remesh().1,
             _ => {
                 let o = self.simulation()?.outputs();
                 match v {
@@ -360,6 +363,7 @@ impl Instance {
             Vr::TetherSegments => self.params.segments,
             Vr::EnvAtmosphere => self.params.atmosphere as i32,
             Vr::InitMode => self.params.init_mode as i32,
+            Vr::WinchRemeshEvents => self.simulation()?.remesh().0.min(i32::MAX as u64) as i32,
             Vr::SolverEvaluations => {
                 self.simulation()?.stats().evaluations.min(i32::MAX as u64) as i32
             }
@@ -459,6 +463,8 @@ impl Instance {
                 Vr::EnvGravity => &mut p.gravity,
                 Vr::EnvAirDensity => &mut p.air_density,
                 Vr::SolverTolerance => &mut p.tolerance,
+                Vr::WinchMinLength => &mut p.min_length,
+                Vr::WinchMaxLength => &mut p.max_length,
                 _ => unreachable!("settable() refused the others"),
             };
             *slot = x;
@@ -569,7 +575,18 @@ impl Instance {
             )));
         }
         match sim.step(h) {
-            Ok(()) => Ok(Status::Ok),
+            Ok(()) => {
+                let notices = sim.take_notices();
+                for n in &notices {
+                    self.logger
+                        .status(Status::Warning, &format!("fmi2DoStep: {n}"));
+                }
+                Ok(if notices.is_empty() {
+                    Status::Ok
+                } else {
+                    Status::Warning
+                })
+            }
             Err(e) => {
                 self.state = State::StepFailed;
                 Err(e.into())

@@ -84,6 +84,8 @@ pub struct Chain<const D: usize> {
     lengths: Vec<f64>,
     /// Rate of change of the first link's length, m/s (the payout rate).
     top_rate: f64,
+    /// Second derivative of the first link's length, m/s^2.
+    top_accel: f64,
     /// Node masses m_0..m_n, kg (m_0 rides with the attachment).
     mass: Vec<f64>,
     /// Inverse node masses, 1/kg; entry 0 is 0 because node 0 is prescribed.
@@ -146,6 +148,7 @@ impl<const D: usize> Chain<D> {
             props,
             lengths,
             top_rate: 0.0,
+            top_accel: 0.0,
             mass: vec![0.0; n + 1],
             inv_mass: vec![0.0; n + 1],
             ws: Workspace::new(n),
@@ -167,6 +170,84 @@ impl<const D: usize> Chain<D> {
         for i in 1..=n {
             self.inv_mass[i] = 1.0 / self.mass[i];
         }
+    }
+
+    /// Sets the first link's length l_1 (m), its rate l'_1 (m/s, the payout speed) and its
+    /// second derivative l''_1 (m/s^2), and updates the two node masses that depend on it.
+    pub fn set_top(&mut self, length: f64, rate: f64, accel: f64) {
+        let old_half = 0.5 * self.props.linear_density * self.lengths[0];
+        let new_half = 0.5 * self.props.linear_density * length;
+        self.lengths[0] = length;
+        self.top_rate = rate;
+        self.top_accel = accel;
+        self.mass[0] = new_half;
+        self.mass[1] += new_half - old_half;
+        self.inv_mass[1] = 1.0 / self.mass[1];
+    }
+
+    /// The first link's length rate l'_1, m/s.
+    pub fn top_rate(&self) -> f64 {
+        self.top_rate
+    }
+
+    /// Splits the first link: a new node is inserted at distance `top` (m) from the attachment
+    /// along link 1, which keeps length `top` while the rest of the old link (its length less
+    /// `top`) becomes link 2. Geometry is unchanged; the new node takes the velocity of the
+    /// tether material there (v_0 + l'_1 e_1 + top de_1/dt), which satisfies both new length
+    /// constraints and conserves the chain's momentum (see [`Chain::momentum_with_top`]).
+    ///
+    /// `pos` and `vel` are flat state vectors of the old chain; returns those of the new one.
+    pub fn split_top(
+        &mut self,
+        top: f64,
+        att: &Attachment<D>,
+        pos: &[f64],
+        vel: &[f64],
+    ) -> (Vec<f64>, Vec<f64>) {
+        let l1 = self.lengths[0];
+        let r1 = node::<D>(pos, 0);
+        let v1 = node::<D>(vel, 0);
+        let e = (r1 - att.position) / l1;
+        let e_dot = (v1 - att.velocity - e * self.top_rate) / l1;
+        let r_new = att.position + e * top;
+        let v_new = att.velocity + e * self.top_rate + e_dot * top;
+        let mut new_pos = Vec::with_capacity(pos.len() + D);
+        new_pos.extend_from_slice(r_new.as_slice());
+        new_pos.extend_from_slice(pos);
+        let mut new_vel = Vec::with_capacity(vel.len() + D);
+        new_vel.extend_from_slice(v_new.as_slice());
+        new_vel.extend_from_slice(vel);
+        self.lengths[0] = l1 - top;
+        self.lengths.insert(0, top);
+        self.resize();
+        (new_pos, new_vel)
+    }
+
+    /// Merges the first two links into one of their summed length, removing node 1. The
+    /// remaining nodes keep their positions and velocities; the caller projects them onto the
+    /// new constraint (node 0, node 1 and node 2 are not collinear in general).
+    pub fn merge_top(&mut self, pos: &[f64], vel: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        assert!(self.links() >= 2, "merging needs two links");
+        let l = self.lengths[0] + self.lengths[1];
+        self.lengths.remove(0);
+        self.lengths[0] = l;
+        self.resize();
+        (pos[D..].to_vec(), vel[D..].to_vec())
+    }
+
+    fn resize(&mut self) {
+        let n = self.links();
+        self.mass.resize(n + 1, 0.0);
+        self.inv_mass.resize(n + 1, 0.0);
+        self.update_masses();
+        self.ws = Workspace::new(n);
+    }
+
+    /// Momentum of the chain, kg m/s: the free nodes plus node 0's half link, which moves
+    /// with the tether material leaving the winch, v_exit = v_0 + l'_1 e_1.
+    pub fn momentum_with_top(&self, att: &Attachment<D>, pos: &[f64], vel: &[f64]) -> Vector<D> {
+        let e = (node::<D>(pos, 0) - att.position).normalize();
+        self.momentum(vel) + (att.velocity + e * self.top_rate) * self.mass[0]
     }
 
     /// Number of links n.
@@ -300,6 +381,13 @@ impl<const D: usize> Chain<D> {
         let n = self.links();
         self.compute_directions(att, pos);
         self.compute_forces(att, wind, pos, vel);
+        if self.top_rate > 0.0 {
+            // Paid-out material joins node 1's half of link 1 with the exit velocity
+            // v_0 + l'_1 e_1: a thrust (mu l'_1 / 2)(v_exit - v_1) on node 1.
+            let v_exit = att.velocity + self.ws.e[0] * self.top_rate;
+            let flux = 0.5 * self.props.linear_density * self.top_rate;
+            self.ws.force[1] += (v_exit - node::<D>(vel, 0)) * flux;
+        }
         // Free accelerations (without link forces) go into `acc`; rhs into `tension`.
         let mut a_prev = att.acceleration;
         let mut v_prev = att.velocity;
@@ -307,8 +395,12 @@ impl<const D: usize> Chain<D> {
             let a_free = self.ws.force[k + 1] * self.inv_mass[k + 1];
             let v = node::<D>(vel, k);
             let dv = v - v_prev;
-            let rate = if k == 0 { self.top_rate } else { 0.0 };
-            let c = (rate * rate - dv.norm_squared()) / self.lengths[k];
+            let (rate, accel) = if k == 0 {
+                (self.top_rate, self.top_accel)
+            } else {
+                (0.0, 0.0)
+            };
+            let c = (rate * rate + self.lengths[k] * accel - dv.norm_squared()) / self.lengths[k];
             self.ws.tension[k] = c - self.ws.e[k].dot(&(a_free - a_prev));
             put(acc, k, &a_free);
             a_prev = a_free;

@@ -692,12 +692,6 @@ def test_equilibrium_init_with_drag_is_not_hanging(make):
     assert t.get("body.x")[0] > 3.0 + 10.0
 
 
-PAYOUT_BUG = ("FMU bug (spec violation, documented in index.html as 'not modelled yet'): winch.rate "
-              "is accepted but ignored (src/simulation.rs never reads Inputs::winch_rate); "
-              "tether.length stays 550 m and no payout happens")
-
-
-@pytest.mark.xfail(strict=True, reason=PAYOUT_BUG)
 @pytest.mark.parametrize("rate", [1.0, -1.0])
 def test_winch_changes_deployed_length(make, rate):
     # interface.md: winch.rate is the payout speed (> 0 pays out, < 0 reels in);
@@ -710,7 +704,6 @@ def test_winch_changes_deployed_length(make, rate):
     assert t.get("tether.length")[0] == pytest.approx(L0 + 20.0 * rate, abs=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason=PAYOUT_BUG)
 def test_payout_straight_down_tension_is_airborne_weight(make):
     # model.md check: paying out straight down at constant speed, no drag, airship still: the
     # top tension stays the airborne weight g (M + mu L(t)) and the body sinks at the rate.
