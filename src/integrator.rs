@@ -130,7 +130,7 @@ pub struct Dopri5 {
     /// Step size to try first in the next call, s (0: choose one).
     pub next_step: f64,
     /// Error ratio of the last accepted step (for the PI controller).
-    last_error: f64,
+    pub last_error: f64,
     /// Work done so far.
     pub stats: Stats,
 }

@@ -12,6 +12,7 @@
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod bytes;
 pub mod error;
 pub mod fmi;
 pub mod integrator;

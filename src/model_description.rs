@@ -22,14 +22,14 @@ pub mod capabilities {
     pub const VARIABLE_STEP_SIZE: bool = true;
     /// fmi2GetFMUstate / fmi2SetFMUstate / fmi2FreeFMUstate work.
     pub const GET_SET_STATE: bool = true;
-    /// FMU states can be serialized (not yet).
-    pub const SERIALIZE_STATE: bool = false;
-    /// fmi2SetRealInputDerivatives is used (not yet).
-    pub const INTERPOLATE_INPUTS: bool = false;
-    /// Highest order for fmi2GetRealOutputDerivatives (none yet).
-    pub const MAX_OUTPUT_DERIVATIVE_ORDER: u32 = 0;
-    /// fmi2GetDirectionalDerivative works (not yet).
-    pub const DIRECTIONAL_DERIVATIVE: bool = false;
+    /// FMU states can be serialized (versioned, checksummed, bound to the GUID).
+    pub const SERIALIZE_STATE: bool = true;
+    /// fmi2SetRealInputDerivatives is used: jerk and snap of the attachment, wind rate.
+    pub const INTERPOLATE_INPUTS: bool = true;
+    /// Highest order for fmi2GetRealOutputDerivatives.
+    pub const MAX_OUTPUT_DERIVATIVE_ORDER: u32 = 1;
+    /// fmi2GetDirectionalDerivative works (outputs with respect to inputs).
+    pub const DIRECTIONAL_DERIVATIVE: bool = true;
 }
 
 /// The log categories the FMU understands, with descriptions.

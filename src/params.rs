@@ -1,5 +1,6 @@
 //! Parameters of the FMU, with their defaults (the seed paper's scene) and valid ranges.
 
+use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::ModelError;
 use crate::physics::atmosphere::Atmosphere;
 use crate::physics::chain::ChainProperties;
@@ -130,5 +131,80 @@ impl Parameters {
             AtmosphereKind::Constant => Atmosphere::Constant(self.air_density),
             AtmosphereKind::Isa => Atmosphere::Isa,
         }
+    }
+}
+
+impl Parameters {
+    /// Appends the parameters to a serialized FMU state.
+    pub fn encode(&self, w: &mut ByteWriter) {
+        w.u64(self.segments as u64);
+        for x in [
+            self.length,
+            self.linear_density,
+            self.diameter,
+            self.cd_normal,
+            self.cd_tangential,
+            self.body_mass,
+            self.body_cd_area,
+            self.gravity,
+            self.air_density,
+            self.tolerance,
+            self.min_length,
+            self.max_length,
+        ] {
+            w.f64(x);
+        }
+        w.u64(self.atmosphere as u64);
+        w.bool(self.planar);
+        w.u64(self.init_mode as u64);
+    }
+
+    /// Reads parameters back from a serialized FMU state, checking them.
+    pub fn decode(r: &mut ByteReader) -> Result<Self, String> {
+        let segments = r.u64()?;
+        if !(1..=MAX_SEGMENTS as u64).contains(&segments) {
+            return Err(format!("tether.segments = {segments} is out of range"));
+        }
+        let mut x = [0.0; 12];
+        for v in x.iter_mut() {
+            *v = r.f64()?;
+            if !v.is_finite() {
+                return Err("a parameter is not finite".into());
+            }
+        }
+        let atmosphere = match r.u64()? {
+            1 => AtmosphereKind::Constant,
+            2 => AtmosphereKind::Isa,
+            a => return Err(format!("env.atmosphere = {a} is not an item")),
+        };
+        let planar = r.bool()?;
+        let init_mode = match r.u64()? {
+            1 => InitMode::Equilibrium,
+            2 => InitMode::Hanging,
+            m => return Err(format!("init.mode = {m} is not an item")),
+        };
+        let p = Parameters {
+            segments: segments as i32,
+            length: x[0],
+            linear_density: x[1],
+            diameter: x[2],
+            cd_normal: x[3],
+            cd_tangential: x[4],
+            body_mass: x[5],
+            body_cd_area: x[6],
+            gravity: x[7],
+            air_density: x[8],
+            tolerance: x[9],
+            min_length: x[10],
+            max_length: x[11],
+            atmosphere,
+            planar,
+            init_mode,
+        };
+        if x.iter().any(|&v| v < 0.0) || p.length <= 0.0 || !(1e-12..=1e-2).contains(&p.tolerance) {
+            return Err("a parameter is out of its range".into());
+        }
+        p.check_consistency().map_err(|e| e.to_string())?;
+        Ok(p)
     }
 }

@@ -42,6 +42,8 @@ pub struct Winch {
     pub remesh_events: u64,
     /// Largest relative jump in top tension across a split or merge so far.
     pub remesh_jump: f64,
+    /// Warnings raised since the caller last took them (limits, slack episodes).
+    pub notices: Vec<String>,
 }
 
 impl Winch {
@@ -106,6 +108,7 @@ mod tests {
             slack: false,
             remesh_events: 0,
             remesh_jump: 0.0,
+            notices: Vec::new(),
         }
     }
 

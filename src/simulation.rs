@@ -1,8 +1,9 @@
 //! One tether simulation, free of FMI types: parameters and inputs in, outputs out, stepped
 //! between communication points. The FMI boundary wraps exactly one of these per instance.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
+use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::ModelError;
 use crate::integrator::{Dopri5, Stats, System};
 use crate::params::{InitMode, Parameters};
@@ -25,6 +26,34 @@ pub struct Inputs {
     pub winch_rate: f64,
 }
 
+impl Inputs {
+    /// Appends the inputs to a serialized FMU state.
+    pub fn encode(&self, w: &mut ByteWriter) {
+        for v in [self.position, self.velocity, self.acceleration, self.wind] {
+            v.iter().for_each(|&x| w.f64(x));
+        }
+        w.f64(self.winch_rate);
+    }
+
+    /// Reads inputs back, refusing non-finite values.
+    pub fn decode(r: &mut ByteReader) -> Result<Self, String> {
+        let mut v = [0.0; 13];
+        for x in v.iter_mut() {
+            *x = r.f64()?;
+        }
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err("inputs must be finite".into());
+        }
+        Ok(Inputs {
+            position: Vector3::new(v[0], v[1], v[2]),
+            velocity: Vector3::new(v[3], v[4], v[5]),
+            acceleration: Vector3::new(v[6], v[7], v[8]),
+            wind: Vector3::new(v[9], v[10], v[11]),
+            winch_rate: v[12],
+        })
+    }
+}
+
 /// What the FMU reports at a communication point.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Outputs {
@@ -39,6 +68,23 @@ pub struct Outputs {
     /// Deployed length, m.
     pub length: f64,
     /// Smallest link tension, N (< 0: the rigid model pushes).
+    pub min_tension: f64,
+}
+
+/// Time derivatives of the outputs (fmi2GetRealOutputDerivatives, order 1).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct OutputRates {
+    /// d(body position)/dt, m/s.
+    pub body_velocity: Vector3<f64>,
+    /// d(body velocity)/dt, m/s^2.
+    pub body_acceleration: Vector3<f64>,
+    /// d(top force)/dt, N/s.
+    pub top_force: Vector3<f64>,
+    /// d(top tension)/dt, N/s.
+    pub top_tension: f64,
+    /// d(deployed length)/dt, m/s.
+    pub length: f64,
+    /// d(smallest link tension)/dt, N/s (where the smallest link does not change).
     pub min_tension: f64,
 }
 
@@ -78,13 +124,64 @@ struct Engine<const D: usize> {
     drift: f64,
 }
 
-/// The right-hand side of one communication step: the attachment moves with constant
-/// acceleration from its state at `t0`.
+/// Time derivatives of the inputs for the next step (fmi2SetRealInputDerivatives).
+///
+/// Inside a step of length h from t, with tau in [0, h], the attachment moves as
+/// p + v tau + a tau^2/2 + j tau^3/6 + s tau^4/24 (velocity and acceleration its derivatives),
+/// and the wind is w + w' tau. Derivatives of the position and velocity inputs are implied by
+/// the velocity and acceleration inputs and are not needed.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct InputRates {
+    /// Attachment jerk (first derivative of the acceleration inputs), m/s^3.
+    pub jerk: Vector3<f64>,
+    /// Attachment snap (second derivative of the acceleration inputs), m/s^4.
+    pub snap: Vector3<f64>,
+    /// Rate of change of the wind, m/s^2.
+    pub wind_rate: Vector3<f64>,
+}
+
+/// The attachment and wind over one communication step, in the model's space.
+#[derive(Clone, Copy, Debug)]
+struct Motion<const D: usize> {
+    att: Attachment<D>,
+    jerk: Vector<D>,
+    snap: Vector<D>,
+    wind: Vector<D>,
+    wind_rate: Vector<D>,
+}
+
+impl<const D: usize> Motion<D> {
+    fn new(inputs: &Inputs, rates: &InputRates) -> Self {
+        Motion {
+            att: attachment(inputs),
+            jerk: embed(&rates.jerk),
+            snap: embed(&rates.snap),
+            wind: embed(&inputs.wind),
+            wind_rate: embed(&rates.wind_rate),
+        }
+    }
+
+    /// The attachment `tau` seconds into the step.
+    fn attachment(&self, tau: f64) -> Attachment<D> {
+        let (j, s) = (self.jerk, self.snap);
+        let mut a = self.att.advanced(tau);
+        a.position += j * (tau * tau * tau / 6.0) + s * (tau * tau * tau * tau / 24.0);
+        a.velocity += j * (0.5 * tau * tau) + s * (tau * tau * tau / 6.0);
+        a.acceleration += j * tau + s * (0.5 * tau * tau);
+        a
+    }
+
+    /// The wind `tau` seconds into the step, m/s.
+    fn wind(&self, tau: f64) -> Vector<D> {
+        self.wind + self.wind_rate * tau
+    }
+}
+
+/// The right-hand side of one communication step from `t0`.
 struct StepSystem<'a, const D: usize> {
     chain: &'a mut Chain<D>,
-    att0: Attachment<D>,
+    motion: Motion<D>,
     t0: f64,
-    wind: Vector<D>,
     pos_scale: f64,
     vel_scale: f64,
     /// First-link length at `top_t0`, m, and its constant rate, m/s.
@@ -98,7 +195,7 @@ impl<const D: usize> StepSystem<'_, D> {
     fn at(&mut self, t: f64) -> Attachment<D> {
         let l1 = self.top_length + self.top_rate * (t - self.top_t0);
         self.chain.set_top(l1, self.top_rate, 0.0);
-        self.att0.advanced(t - self.t0)
+        self.motion.attachment(t - self.t0)
     }
 }
 
@@ -112,7 +209,8 @@ impl<const D: usize> System for StepSystem<'_, D> {
         let (pos, vel) = y.split_at(m);
         let (dpos, dvel) = dy.split_at_mut(m);
         dpos.copy_from_slice(vel);
-        self.chain.evaluate(&att, &self.wind, pos, vel, dvel);
+        let wind = self.motion.wind(t - self.t0);
+        self.chain.evaluate(&att, &wind, pos, vel, dvel);
     }
     fn project(&mut self, t: f64, y: &mut [f64]) {
         let m = D * self.chain.links();
@@ -184,6 +282,76 @@ impl<const D: usize> Engine<D> {
         }
     }
 
+    /// Time derivatives of the outputs at the current state, inputs and input derivatives.
+    ///
+    /// Body position and velocity rates are exact (velocity, acceleration). The force rates
+    /// are central differences along the trajectory over +-1e-6 s: exact to O(1e-12 s^2)
+    /// times the force's third time derivative.
+    fn output_rates(&mut self, inputs: &Inputs, rates: &InputRates, winch: &Winch) -> OutputRates {
+        const DT: f64 = 1e-6;
+        let m = D * self.chain.links();
+        let motion = Motion::<D>::new(inputs, rates);
+        let rate = winch.effective_rate(inputs.winch_rate, self.chain.total_length());
+        let l1 = self.chain.lengths()[0];
+        let att = motion.attachment(0.0);
+        self.chain.set_top(l1, rate, 0.0);
+        self.scratch.copy_from_slice(&self.y);
+        {
+            let (pos, vel) = self.scratch.split_at_mut(m);
+            self.chain.project(&att, pos, vel);
+            self.chain
+                .evaluate(&att, &motion.wind(0.0), pos, vel, &mut self.acc);
+        }
+        let last = self.chain.links() - 1;
+        let body_velocity = lift(&crate::physics::chain::node::<D>(&self.scratch[m..], last));
+        let body_acceleration = lift(&crate::physics::chain::node::<D>(&self.acc, last));
+        let base = self.scratch.clone();
+        let acc = self.acc.clone();
+        let mut sample = |sign: f64| {
+            let tau = sign * DT;
+            let mut y = base.clone();
+            for i in 0..m {
+                y[i] += tau * base[m + i];
+                y[m + i] += tau * acc[i];
+            }
+            let att = motion.attachment(tau);
+            self.chain.set_top(l1 + rate * tau, rate, 0.0);
+            let (pos, vel) = y.split_at(m);
+            self.chain
+                .evaluate(&att, &motion.wind(tau), pos, vel, &mut self.acc);
+            let f = lift(&self.chain.top_force(&att));
+            (f, f.norm(), self.chain.min_tension())
+        };
+        let (f_plus, t_plus, min_plus) = sample(1.0);
+        let (f_minus, t_minus, min_minus) = sample(-1.0);
+        self.chain.set_top(l1, rate, 0.0);
+        OutputRates {
+            body_velocity,
+            body_acceleration,
+            top_force: (f_plus - f_minus) / (2.0 * DT),
+            top_tension: (t_plus - t_minus) / (2.0 * DT),
+            length: rate,
+            min_tension: (min_plus - min_minus) / (2.0 * DT),
+        }
+    }
+
+    /// dF_top/da_0 (3 x 3, kg) at the current state and inputs.
+    fn top_force_by_acceleration(&mut self, inputs: &Inputs, winch: &Winch) -> Matrix3<f64> {
+        self.outputs(inputs, winch);
+        let m_ax = self.chain.axial_apparent_mass();
+        let (pos, _) = self.scratch.split_at(D * self.chain.links());
+        let att = attachment::<D>(inputs);
+        let e = lift(&(crate::physics::chain::node::<D>(pos, 0) - att.position).normalize());
+        let m0 = self.chain.masses()[0];
+        let mut jac = -(e * e.transpose()) * m_ax;
+        for k in 0..3 {
+            if D == 3 || k != 1 {
+                jac[(k, k)] -= m0;
+            }
+        }
+        jac
+    }
+
     fn node_positions(&self) -> Vec<Vector3<f64>> {
         (0..self.chain.links())
             .map(|k| lift(&crate::physics::chain::node::<D>(&self.y, k)))
@@ -207,14 +375,7 @@ impl<const D: usize> Engine<D> {
 
     /// Applies a re-meshing or limit event at the attachment state `att`, and records the
     /// relative jump in top tension a re-meshing causes.
-    fn apply(
-        &mut self,
-        event: Event,
-        att: &Attachment<D>,
-        wind: &Vector<D>,
-        winch: &mut Winch,
-        notices: &mut Vec<String>,
-    ) {
+    fn apply(&mut self, event: Event, att: &Attachment<D>, wind: &Vector<D>, winch: &mut Winch) {
         let before = self.top_tension(att, wind);
         let m = D * self.chain.links();
         match event {
@@ -233,7 +394,7 @@ impl<const D: usize> Engine<D> {
                 self.chain.set_top(limit - others, 0.0, 0.0);
                 if !winch.at_limit {
                     winch.at_limit = true;
-                    notices.push(format!(
+                    winch.notices.push(format!(
                         "winch stopped: the deployed length reached {limit} m (winch.min_length = {} m, \
                          winch.max_length = {} m); the winch rate is ignored while it would go further",
                         winch.min_length, winch.max_length
@@ -261,12 +422,11 @@ impl<const D: usize> Engine<D> {
         t: f64,
         h: f64,
         inputs: &Inputs,
+        rates: &InputRates,
         tol: f64,
         winch: &mut Winch,
-        notices: &mut Vec<String>,
     ) -> Result<(), ModelError> {
-        let att0 = attachment::<D>(inputs);
-        let wind = embed::<D>(&inputs.wind);
+        let motion = Motion::<D>::new(inputs, rates);
         let mut tau = 0.0;
         loop {
             let length = self.chain.total_length();
@@ -276,7 +436,7 @@ impl<const D: usize> Engine<D> {
             }
             let l1 = self.chain.lengths()[0];
             self.chain.set_top(l1, rate, 0.0);
-            let att = att0.advanced(tau);
+            let att = motion.attachment(tau);
             self.project(&att);
             let next = winch.next_event(l1, length, self.chain.links(), rate);
             let (end, event) = match next {
@@ -285,9 +445,8 @@ impl<const D: usize> Engine<D> {
             };
             if end > tau {
                 let mut sys = StepSystem {
-                    att0,
+                    motion,
                     t0: t,
-                    wind,
                     pos_scale: length,
                     vel_scale: (self.chain.properties().gravity * length).sqrt().max(1.0),
                     top_length: l1,
@@ -311,11 +470,63 @@ impl<const D: usize> Engine<D> {
             match event {
                 Some(event) => {
                     tau = end;
-                    self.apply(event, &att0.advanced(tau), &wind, winch, notices);
+                    let (att, wind) = (motion.attachment(tau), motion.wind(tau));
+                    self.apply(event, &att, &wind, winch);
                 }
                 None => return Ok(()),
             }
         }
+    }
+}
+
+impl<const D: usize> Engine<D> {
+    fn encode(&self, w: &mut ByteWriter) {
+        w.f64s(self.chain.lengths());
+        w.f64(self.chain.top_rate());
+        w.f64(self.chain.top_accel());
+        w.f64s(&self.y);
+        w.f64(self.drift);
+        w.f64(self.stepper.next_step);
+        w.f64(self.stepper.last_error);
+        let s = self.stepper.stats;
+        for c in [s.evaluations, s.accepted, s.rejected] {
+            w.u64(c);
+        }
+    }
+
+    fn decode(params: &Parameters, r: &mut ByteReader) -> Result<Self, String> {
+        let lengths = r.f64s()?;
+        if lengths.is_empty() || lengths.iter().any(|l| !(l.is_finite() && *l > 0.0)) {
+            return Err("link lengths must be positive and finite".into());
+        }
+        let (rate, accel) = (r.f64()?, r.f64()?);
+        let y = r.f64s()?;
+        let n = lengths.len();
+        if y.len() != 2 * D * n || y.iter().any(|v| !v.is_finite()) {
+            return Err(format!(
+                "state vector of {} numbers does not fit {n} links",
+                y.len()
+            ));
+        }
+        let mut chain = Chain::<D>::new(params.chain_properties(), lengths);
+        chain.set_top(chain.lengths()[0], rate, accel);
+        let drift = r.f64()?;
+        let mut stepper = Dopri5::new();
+        stepper.next_step = r.f64()?;
+        stepper.last_error = r.f64()?;
+        stepper.stats = Stats {
+            evaluations: r.u64()?,
+            accepted: r.u64()?,
+            rejected: r.u64()?,
+        };
+        Ok(Engine {
+            chain,
+            scratch: y.clone(),
+            acc: vec![0.0; D * n],
+            y,
+            stepper,
+            drift,
+        })
     }
 }
 
@@ -343,8 +554,6 @@ pub struct Simulation {
     inputs: Inputs,
     cached: Option<Outputs>,
     winch: Winch,
-    /// Warnings raised by the last step, for the caller to log.
-    notices: Vec<String>,
 }
 
 impl Simulation {
@@ -364,6 +573,7 @@ impl Simulation {
             slack: false,
             remesh_events: 0,
             remesh_jump: 0.0,
+            notices: Vec::new(),
         };
         Ok(Simulation {
             params,
@@ -372,7 +582,6 @@ impl Simulation {
             inputs,
             cached: None,
             winch,
-            notices: Vec::new(),
         })
     }
 
@@ -423,15 +632,22 @@ impl Simulation {
         o
     }
 
-    /// Advances from the current time by `h` seconds with the current inputs.
+    /// Advances from the current time by `h` seconds with the current inputs and no input
+    /// derivatives.
+    pub fn step(&mut self, h: f64) -> Result<(), ModelError> {
+        self.step_with(h, &InputRates::default())
+    }
+
+    /// Advances from the current time by `h` seconds with the current inputs and the input
+    /// derivatives `rates`.
     ///
     /// On failure the state is kept at the last time the integrator reached, which the error
     /// reports, and the simulation time is set to it.
-    pub fn step(&mut self, h: f64) -> Result<(), ModelError> {
+    pub fn step_with(&mut self, h: f64, rates: &InputRates) -> Result<(), ModelError> {
         let (t, tol, inputs) = (self.time, self.params.tolerance, self.inputs);
         self.cached = None;
-        let (winch, notices) = (&mut self.winch, &mut self.notices);
-        let result = dispatch!(&mut self.engine, e => e.step(t, h, &inputs, tol, winch, notices));
+        let winch = &mut self.winch;
+        let result = dispatch!(&mut self.engine, e => e.step(t, h, &inputs, rates, tol, winch));
         match &result {
             Ok(()) => self.time = t + h,
             Err(ModelError::StepFailed { time, .. }) => self.time = *time,
@@ -440,7 +656,7 @@ impl Simulation {
         if result.is_ok() {
             let o = self.outputs();
             if o.min_tension < 0.0 && !self.winch.slack {
-                self.notices.push(format!(
+                self.winch.notices.push(format!(
                     "tether.min_tension = {:.6} N < 0 at t = {} s: the rigid model is pushing (a real \
                      tether would go slack; for example the body cannot fall as fast as the winch \
                      pays out)",
@@ -452,9 +668,78 @@ impl Simulation {
         result
     }
 
+    /// Appends everything that determines the future of this simulation to a serialized
+    /// FMU state (the output cache and pending warnings are transient and left out).
+    pub fn encode(&self, w: &mut ByteWriter) {
+        self.params.encode(w);
+        w.f64(self.time);
+        self.inputs.encode(w);
+        let k = &self.winch;
+        w.f64(k.nominal);
+        w.bool(k.at_limit);
+        w.bool(k.slack);
+        w.u64(k.remesh_events);
+        w.f64(k.remesh_jump);
+        dispatch!(&self.engine, e => e.encode(w));
+    }
+
+    /// Reads a simulation back from a serialized FMU state, checking every value.
+    pub fn decode(r: &mut ByteReader) -> Result<Self, String> {
+        let params = Parameters::decode(r)?;
+        let time = r.f64()?;
+        if !time.is_finite() {
+            return Err("time must be finite".into());
+        }
+        let inputs = Inputs::decode(r)?;
+        let winch = Winch {
+            nominal: r.f64()?,
+            min_length: params.min_length,
+            max_length: params.max_length,
+            at_limit: r.bool()?,
+            slack: r.bool()?,
+            remesh_events: r.u64()?,
+            remesh_jump: r.f64()?,
+            notices: Vec::new(),
+        };
+        if !(winch.nominal.is_finite() && winch.nominal > 0.0) {
+            return Err("nominal segment length must be positive".into());
+        }
+        let engine = if params.planar {
+            AnyEngine::Planar(Engine::decode(&params, r)?)
+        } else {
+            AnyEngine::Spatial(Engine::decode(&params, r)?)
+        };
+        Ok(Simulation {
+            params,
+            engine,
+            time,
+            inputs,
+            cached: None,
+            winch,
+        })
+    }
+
+    /// The outputs for other inputs at the current state, without disturbing the cache.
+    pub fn outputs_at(&mut self, inputs: &Inputs) -> Outputs {
+        let winch = &self.winch;
+        dispatch!(&mut self.engine, e => e.outputs(inputs, winch))
+    }
+
+    /// Time derivatives of the outputs at the current time, given the input derivatives.
+    pub fn output_rates(&mut self, rates: &InputRates) -> OutputRates {
+        let (inputs, winch) = (self.inputs, &self.winch);
+        dispatch!(&mut self.engine, e => e.output_rates(&inputs, rates, winch))
+    }
+
+    /// dF_top/d(airship acceleration), kg: minus the apparent mass the airship feels.
+    pub fn top_force_by_acceleration(&mut self) -> Matrix3<f64> {
+        let (inputs, winch) = (self.inputs, &self.winch);
+        dispatch!(&mut self.engine, e => e.top_force_by_acceleration(&inputs, winch))
+    }
+
     /// Takes the warnings raised since the last call (winch limits, slack episodes).
     pub fn take_notices(&mut self) -> Vec<String> {
-        std::mem::take(&mut self.notices)
+        std::mem::take(&mut self.winch.notices)
     }
 
     /// Re-meshing events so far, and the largest relative jump in top tension one caused.

@@ -307,11 +307,11 @@ fn fast_solver_matches_dense_kane_on_random_planar_states() {
     let mut rng = Rng(0x5eed_0001);
     let (mut worst_acc, mut worst_tension, mut worst_cond): (f64, f64, f64) = (0.0, 0.0, 0.0);
     let mut cases = 0;
-    for case in 0..240 {
+    for case in 0..240usize {
         let n = 1 + case % 12;
         let nominal = rng.range(0.5, 5.0);
         let lengths: Vec<f64> = (0..n).map(|_| nominal * rng.range(0.3, 2.0)).collect();
-        let atmosphere = if case % 2 == 0 {
+        let atmosphere = if case.is_multiple_of(2) {
             Atmosphere::Isa
         } else {
             Atmosphere::Constant(rng.range(0.5, 1.3))
@@ -321,7 +321,7 @@ fn fast_solver_matches_dense_kane_on_random_planar_states() {
         // The first link's length may vary (payout and reel-in, l'_1 of either sign, with
         // l''_1); every fourth state keeps it fixed. Paying out adds the thrust of the joining
         // material to node 1's force, which `forces()` reports and Kane takes as external.
-        let (rate, accel) = if case % 4 == 0 {
+        let (rate, accel) = if case.is_multiple_of(4) {
             (0.0, 0.0)
         } else {
             (rng.range(-3.0, 3.0), rng.range(-1.0, 1.0))
@@ -430,12 +430,12 @@ fn fast_solver_matches_dense_kane_on_random_planar_states() {
     );
 }
 
-/// The node forces the solver uses are gravity plus the spec's drag formula (ISA density).
+/// Node masses follow the half-half rule and node forces are gravity, the spec's drag (ISA) and the payout thrust.
 #[test]
-fn node_forces_match_spec_gravity_and_drag() {
+fn node_masses_and_forces_match_spec_lumping_drag_and_thrust() {
     let mut rng = Rng(0x5eed_0002);
     let mut worst: f64 = 0.0;
-    for case in 0..40 {
+    for case in 0..40usize {
         let n = 1 + case % 9;
         let lengths: Vec<f64> = (0..n).map(|_| rng.range(1.0, 30.0)).collect();
         let props = draggy(rng.range(0.001, 0.1), rng.range(0.0, 30.0), Atmosphere::Isa);
@@ -449,11 +449,32 @@ fn node_forces_match_spec_gravity_and_drag() {
         let dirs: Vec<Vector3<f64>> = (0..n).map(|_| rng.unit::<3>()).collect();
         let pos = state_from_dirs(&chain, &att, &dirs);
         let vel: Vec<f64> = (0..3 * n).map(|_| rng.range(-30.0, 30.0)).collect();
+        // Payout (l'_1 > 0) adds the thrust of the joining material; reel-in does not.
+        let rate = if case.is_multiple_of(3) {
+            0.0
+        } else {
+            rng.range(-2.0, 2.0)
+        };
+        chain.set_top(lengths[0], rate, 0.0);
         let mut acc = vec![0.0; 3 * n];
         chain.evaluate(&att, &wind, &pos, &vel, &mut acc);
 
+        // The half-half lumping: m_0 = mu l_1 / 2, m_i = mu (l_i + l_{i+1}) / 2, m_n = mu l_n / 2 + M.
+        let mu = props.linear_density;
+        let m: Vec<f64> = (0..=n)
+            .map(|i| {
+                let above = if i > 0 { lengths[i - 1] } else { 0.0 };
+                let below = if i < n { lengths[i] } else { 0.0 };
+                0.5 * mu * (above + below) + if i == n { props.body_mass } else { 0.0 }
+            })
+            .collect();
+        for (i, (a, b)) in chain.masses().iter().zip(&m).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-15 * b.max(1.0),
+                "case {case}: m_{i} = {a} vs {b}"
+            );
+        }
         // Independent evaluation of the spec's loads.
-        let m = chain.masses().to_vec();
         let mut f: Vec<Vector3<f64>> = m.iter().map(|mi| Vector3::new(0.0, 0.0, -G * mi)).collect();
         let r = |i: usize| {
             if i == 0 {
@@ -490,6 +511,11 @@ fn node_forces_match_spec_gravity_and_drag() {
         }
         let w_b = wind - v(n);
         f[n] += w_b * (0.5 * isa_density(r(n).z) * props.body_cd_area * w_b.norm());
+        if rate > 0.0 {
+            // (mu L' / 2) (v_exit - v_1) with v_exit = v_0 + L' e_1.
+            let v_exit = v(0) + (r(1) - r(0)).normalize() * rate;
+            f[1] += (v_exit - v(1)) * (0.5 * mu * rate);
+        }
         let scale = f.iter().map(|x| x.norm()).fold(0.0, f64::max);
         for (i, fi) in f.iter().enumerate() {
             let err = (chain.forces()[i] - fi).norm() / scale;
@@ -996,10 +1022,10 @@ fn check_momentum_identity<const D: usize>(rng: &mut Rng) -> f64 {
         // F_top = sum_{i=0..n} (F_i - m_i a_i), with a_0 the attachment acceleration.
         let mut expected = chain.forces()[0] - att.acceleration * m[0];
         let mut scale = chain.forces()[0].norm() + (att.acceleration * m[0]).norm();
-        for i in 1..=n {
-            let ma = node::<D>(&acc, i - 1) * m[i];
-            expected += chain.forces()[i] - ma;
-            scale += chain.forces()[i].norm() + ma.norm();
+        for (i, (mi, fi)) in m.iter().zip(chain.forces()).enumerate().skip(1) {
+            let ma = node::<D>(&acc, i - 1) * *mi;
+            expected += fi - ma;
+            scale += fi.norm() + ma.norm();
         }
         let err = (chain.top_force(&att) - expected).norm() / scale;
         // An exact identity of the link forces (they telescope); only summation round-off.
@@ -1092,9 +1118,9 @@ fn check_straight_under_acceleration<const D: usize>(accel: Vector<D>) -> (f64, 
     let dir = apparent.normalize();
     let mut prev = p0;
     let mut worst_dir: f64 = 0.0;
-    for k in 0..n {
+    for (k, l) in lengths.iter().enumerate() {
         let r = node::<D>(&pos, k);
-        let e = (r - prev) / lengths[k];
+        let e = (r - prev) / *l;
         worst_dir = worst_dir.max((e - dir).norm());
         prev = r;
     }

@@ -81,8 +81,10 @@ fn simulation_static_hang_top_force_equals_total_weight() {
                 init_mode,
                 ..Parameters::default()
             };
+            // The planar model lives in the x-z plane (y = 0).
+            let y = if planar { 0.0 } else { -4.0 };
             let mut ship = Airship {
-                position: Vector3::new(10.0, -4.0, 1500.0),
+                position: Vector3::new(10.0, y, 1500.0),
                 velocity: Vector3::zeros(),
                 acceleration: Vector3::zeros(),
                 wind: Vector3::zeros(),
@@ -200,14 +202,20 @@ fn simulation_single_link_pendulum_period_is_two_pi_sqrt_l_over_g() {
         sim = next;
         f_a = f_b;
     }
-    let period = 2.0 * (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    let period =
+        2.0 * (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
     let rel = period / t0 - 1.0;
     // Finite amplitude adds theta0^2/16 = 6.25e-8 (next term ~4e-15); the rest is the
     // integration error of the crossing times at tolerance 1e-12, far below 1e-10.
     let corrected = rel - theta0 * theta0 / 16.0;
-    println!("simulation pendulum: T/T0 - 1 = {rel:.3e}, after theta0^2/16 correction {corrected:.2e}");
+    println!(
+        "simulation pendulum: T/T0 - 1 = {rel:.3e}, after theta0^2/16 correction {corrected:.2e}"
+    );
     assert!(rel.abs() < 1e-7, "period {period} vs {t0}");
-    assert!(corrected.abs() < 1e-10, "period {period} vs {t0}: {corrected:e} off");
+    assert!(
+        corrected.abs() < 1e-10,
+        "period {period} vs {t0}: {corrected:e} off"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -274,12 +282,24 @@ fn spatial_model_reproduces_planar_model_on_planar_inputs() {
         // norm sees rotated components), so they differ by the global integration error:
         // with the local error held below tol * scale (110 m, 33 m/s) per step and ~1e3 steps,
         // at most ~1e3 tol * scale. Forces are differentiated quantities; relative 1e-5.
-        assert!(d_pos < 1e3 * tol * 110.0, "azimuth {azimuth}: body positions differ by {d_pos:e} m");
-        assert!(d_vel < 1e3 * tol * 33.0, "azimuth {azimuth}: body velocities differ by {d_vel:e} m/s");
-        assert!(d_force < 1e-5, "azimuth {azimuth}: top forces differ by {d_force:e}");
+        assert!(
+            d_pos < 1e3 * tol * 110.0,
+            "azimuth {azimuth}: body positions differ by {d_pos:e} m"
+        );
+        assert!(
+            d_vel < 1e3 * tol * 33.0,
+            "azimuth {azimuth}: body velocities differ by {d_vel:e} m/s"
+        );
+        assert!(
+            d_force < 1e-5,
+            "azimuth {azimuth}: top forces differ by {d_force:e}"
+        );
         // Symmetry keeps the spatial motion in the plane; only rounding of the rotated
         // coordinates (~1e3 m * eps) can leave it.
-        assert!(off_plane < 1e-10, "azimuth {azimuth}: motion leaves the plane by {off_plane:e}");
+        assert!(
+            off_plane < 1e-10,
+            "azimuth {azimuth}: motion leaves the plane by {off_plane:e}"
+        );
         // The scene is not trivial: the body moves far and the top force varies.
         let travel = (planar[planar.len() - 1].body_position - planar[0].body_position).norm();
         assert!(travel > 100.0, "the body barely moved ({travel} m)");
@@ -317,7 +337,11 @@ fn payout_at_constant_speed_keeps_top_tension_at_airborne_weight() {
             let o = sim.outputs();
             let length = params.length + rate * 0.5 * k as f64;
             // The deployed length grows linearly: exact up to rounding of the event times.
-            assert!((o.length - length).abs() < 1e-9 * length, "length {} vs {length}", o.length);
+            assert!(
+                (o.length - length).abs() < 1e-9 * length,
+                "length {} vs {length}",
+                o.length
+            );
             let w = weight(&params, o.length);
             let err = (o.top_force - Vector3::new(0.0, 0.0, -w)).norm() / w;
             // Every node moves down at the payout speed with no acceleration (the material
@@ -366,7 +390,11 @@ fn long_run_keeps_link_lengths_at_round_off() {
     for k in 0..2000 {
         let t = k as f64 * h;
         // Coordinated turns alternating direction every 100 s, with a slow climb and descent.
-        let turn = if (t / 100.0) as usize % 2 == 0 { 0.05 } else { -0.05 };
+        let turn = if ((t / 100.0) as usize).is_multiple_of(2) {
+            0.05
+        } else {
+            -0.05
+        };
         ship.acceleration = Vector3::z() * turn;
         ship.acceleration = ship.acceleration.cross(&ship.velocity)
             + Vector3::new(0.0, 0.0, 0.2 * (0.05 * t).sin());

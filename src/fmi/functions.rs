@@ -502,129 +502,157 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     })
 }
 
-fn unsupported(c: fmi2Component, function: &str, allowed: u32, flag: &str) -> fmi2Status {
-    with_instance(c, function, allowed, |_| {
-        Err(Failure::error(format!(
-            "not supported ({flag} is false in modelDescription.xml)"
-        )))
-    })
-}
-
-/// `fmi2SerializedFMUstateSize`: not supported yet.
+/// `fmi2SerializedFMUstateSize`: the byte count of the serialized form.
 ///
 /// # Safety
-/// `c` must be a live instance.
+/// `size` must be writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: fmi2Component,
-    _FMUstate: fmi2FMUstate,
-    _size: *mut usize,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
 ) -> fmi2Status {
-    unsupported(
-        c,
-        "fmi2SerializedFMUstateSize",
-        mask::FMU_STATE,
-        "canSerializeFMUstate",
-    )
+    with_instance(c, "fmi2SerializedFMUstateSize", mask::FMU_STATE, |inst| {
+        let address = live_state(inst, FMUstate)?;
+        let out = slice_mut(size, 1, "size")?;
+        // SAFETY: checked above to be a live Snapshot of this instance.
+        out[0] = unsafe { &*(address as *const Snapshot) }.serialize().len();
+        Ok(Status::Ok)
+    })
 }
 
-/// `fmi2SerializeFMUstate`: not supported yet.
+/// `fmi2SerializeFMUstate`: writes the versioned, checksummed form of an FMU state.
 ///
 /// # Safety
-/// `c` must be a live instance.
+/// `serializedState` must have `size` writable bytes.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: fmi2Component,
-    _FMUstate: fmi2FMUstate,
-    _serializedState: *mut fmi2Byte,
-    _size: usize,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
 ) -> fmi2Status {
-    unsupported(
-        c,
-        "fmi2SerializeFMUstate",
-        mask::FMU_STATE,
-        "canSerializeFMUstate",
-    )
+    with_instance(c, "fmi2SerializeFMUstate", mask::FMU_STATE, |inst| {
+        let address = live_state(inst, FMUstate)?;
+        // SAFETY: checked above to be a live Snapshot of this instance.
+        let bytes = unsafe { &*(address as *const Snapshot) }.serialize();
+        if size != bytes.len() {
+            return Err(Failure::error(format!(
+                "size = {size} bytes, but the serialized state has {} (ask fmi2SerializedFMUstateSize)",
+                bytes.len()
+            )));
+        }
+        let out = slice_mut(serializedState as *mut u8, size, "serializedState[]")?;
+        out.copy_from_slice(&bytes);
+        Ok(Status::Ok)
+    })
 }
 
-/// `fmi2DeSerializeFMUstate`: not supported yet.
+/// `fmi2DeSerializeFMUstate`: checks and reads a serialized state into a new FMU state (or
+/// into `*FMUstate` if it is one of this instance's).
 ///
 /// # Safety
-/// `c` must be a live instance.
+/// `serializedState` must have `size` readable bytes; `FMUstate` must be writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: fmi2Component,
-    _serializedState: *const fmi2Byte,
-    _size: usize,
-    _FMUstate: *mut fmi2FMUstate,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    unsupported(
-        c,
-        "fmi2DeSerializeFMUstate",
-        mask::FMU_STATE,
-        "canSerializeFMUstate",
-    )
+    with_instance(c, "fmi2DeSerializeFMUstate", mask::FMU_STATE, |inst| {
+        let bytes = slice(serializedState as *const u8, size, "serializedState[]")?;
+        let slot = slice_mut(FMUstate, 1, "FMUstate")?;
+        let snapshot = Snapshot::deserialize(bytes)
+            .map_err(|why| Failure::error(format!("refused: {why}")))?;
+        let existing = slot[0] as usize;
+        if existing != 0 && inst.live_states.contains(&existing) {
+            // SAFETY: a live address of a Snapshot this instance allocated.
+            unsafe { *(existing as *mut Snapshot) = snapshot };
+        } else {
+            let address = Box::into_raw(Box::new(snapshot)) as usize;
+            inst.live_states.push(address);
+            slot[0] = address as fmi2FMUstate;
+        }
+        Ok(Status::Ok)
+    })
 }
 
-/// `fmi2GetDirectionalDerivative`: not supported yet.
+/// `fmi2GetDirectionalDerivative`: d(outputs)/d(inputs) times `dvKnown`.
 ///
 /// # Safety
-/// `c` must be a live instance.
+/// Arrays of the given counts.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: fmi2Component,
-    _vUnknown_ref: *const fmi2ValueReference,
-    _nUnknown: usize,
-    _vKnown_ref: *const fmi2ValueReference,
-    _nKnown: usize,
-    _dvKnown: *const fmi2Real,
-    _dvUnknown: *mut fmi2Real,
+    vUnknown_ref: *const fmi2ValueReference,
+    nUnknown: usize,
+    vKnown_ref: *const fmi2ValueReference,
+    nKnown: usize,
+    dvKnown: *const fmi2Real,
+    dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
-    unsupported(
+    with_instance(
         c,
         "fmi2GetDirectionalDerivative",
         mask::DIRECTIONAL_DERIVATIVE,
-        "providesDirectionalDerivative",
+        |inst| {
+            let unknowns = slice(vUnknown_ref, nUnknown, "vUnknown_ref[]")?;
+            let knowns = slice(vKnown_ref, nKnown, "vKnown_ref[]")?;
+            let dv = slice(dvKnown, nKnown, "dvKnown[]")?;
+            let out = slice_mut(dvUnknown, nUnknown, "dvUnknown[]")?;
+            inst.directional_derivative(unknowns, knowns, dv, out)
+        },
     )
 }
 
-/// `fmi2SetRealInputDerivatives`: not supported yet.
+/// `fmi2SetRealInputDerivatives`: derivatives of the inputs for the next step.
 ///
 /// # Safety
-/// `c` must be a live instance.
+/// Arrays of `nvr` elements.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     c: fmi2Component,
-    _vr: *const fmi2ValueReference,
-    _nvr: usize,
-    _order: *const fmi2Integer,
-    _value: *const fmi2Real,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *const fmi2Real,
 ) -> fmi2Status {
-    unsupported(
+    with_instance(
         c,
         "fmi2SetRealInputDerivatives",
         mask::SET_INPUT_DERIVATIVES,
-        "canInterpolateInputs",
+        |inst| {
+            let vrs = slice(vr, nvr, "vr[]")?;
+            let orders = slice(order, nvr, "order[]")?;
+            let values = slice(value, nvr, "value[]")?;
+            inst.set_input_derivatives(vrs, orders, values)
+        },
     )
 }
 
-/// `fmi2GetRealOutputDerivatives`: not supported yet.
+/// `fmi2GetRealOutputDerivatives`: first time derivatives of outputs.
 ///
 /// # Safety
-/// `c` must be a live instance.
+/// Arrays of `nvr` elements.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     c: fmi2Component,
-    _vr: *const fmi2ValueReference,
-    _nvr: usize,
-    _order: *const fmi2Integer,
-    _value: *mut fmi2Real,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *mut fmi2Real,
 ) -> fmi2Status {
-    unsupported(
+    with_instance(
         c,
         "fmi2GetRealOutputDerivatives",
         mask::GET_OUTPUT_DERIVATIVES,
-        "maxOutputDerivativeOrder > 0",
+        |inst| {
+            let vrs = slice(vr, nvr, "vr[]")?;
+            let orders = slice(order, nvr, "order[]")?;
+            let out = slice_mut(value, nvr, "value[]")?;
+            inst.output_derivatives(vrs, orders, out)
+        },
     )
 }
 

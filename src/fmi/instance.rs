@@ -3,11 +3,15 @@
 //! Every operation returns `Result<Status, Failure>`; the boundary in `functions.rs` turns it
 //! into an fmi2Status and a log line in one place.
 
+use nalgebra::Vector3;
+
 use super::logger::Logger;
 use super::types::Status;
+use crate::bytes::{ByteReader, ByteWriter, frame, unframe};
 use crate::error::ModelError;
+use crate::model_description::guid;
 use crate::params::{AtmosphereKind, InitMode, Parameters};
-use crate::simulation::{Inputs, Simulation};
+use crate::simulation::{InputRates, Inputs, Simulation};
 use crate::variables::{Causality, Initial, Type, Variability, Vr};
 
 /// The states of the FMI 2.0 Co-Simulation state machine, as bits for masks.
@@ -123,9 +127,81 @@ pub struct Snapshot {
     state: State,
     params: Parameters,
     inputs: Inputs,
+    rates: InputRates,
     sim: Option<Simulation>,
     start_time: f64,
     stop_time: Option<f64>,
+}
+
+impl Snapshot {
+    /// The serialized form: a framed, versioned, checksummed byte string bound to this build's
+    /// GUID (see [`crate::bytes::frame`]).
+    pub fn serialize(&self) -> Vec<u8> {
+        let mut w = ByteWriter::default();
+        w.u64(self.state as u64);
+        self.params.encode(&mut w);
+        self.inputs.encode(&mut w);
+        for v in [self.rates.jerk, self.rates.snap, self.rates.wind_rate] {
+            v.iter().for_each(|&x| w.f64(x));
+        }
+        w.f64(self.start_time);
+        w.opt_f64(self.stop_time);
+        w.bool(self.sim.is_some());
+        if let Some(sim) = &self.sim {
+            sim.encode(&mut w);
+        }
+        frame(&guid(), &w.bytes)
+    }
+
+    /// Reads a serialized state, refusing anything truncated, corrupted or foreign.
+    pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
+        let payload = unframe(&guid(), bytes)?;
+        let mut r = ByteReader::new(payload);
+        let state = match r.u64()? {
+            s if s == State::Instantiated as u64 => State::Instantiated,
+            s if s == State::InitializationMode as u64 => State::InitializationMode,
+            s if s == State::StepComplete as u64 => State::StepComplete,
+            s if s == State::StepFailed as u64 => State::StepFailed,
+            s if s == State::StepCanceled as u64 => State::StepCanceled,
+            s if s == State::Terminated as u64 => State::Terminated,
+            s if s == State::Error as u64 => State::Error,
+            s => return Err(format!("unknown instance state {s}")),
+        };
+        let params = Parameters::decode(&mut r)?;
+        let inputs = Inputs::decode(&mut r)?;
+        let mut v = [0.0; 9];
+        for x in v.iter_mut() {
+            *x = r.f64()?;
+        }
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err("input derivatives must be finite".into());
+        }
+        let rates = InputRates {
+            jerk: Vector3::new(v[0], v[1], v[2]),
+            snap: Vector3::new(v[3], v[4], v[5]),
+            wind_rate: Vector3::new(v[6], v[7], v[8]),
+        };
+        let start_time = r.f64()?;
+        let stop_time = r.opt_f64()?;
+        let sim = if r.bool()? {
+            Some(Simulation::decode(&mut r)?)
+        } else {
+            None
+        };
+        r.finish()?;
+        if !start_time.is_finite() {
+            return Err("start time must be finite".into());
+        }
+        Ok(Snapshot {
+            state,
+            params,
+            inputs,
+            rates,
+            sim,
+            start_time,
+            stop_time,
+        })
+    }
 }
 
 /// One instance.
@@ -140,6 +216,8 @@ pub struct Instance {
     pub state: State,
     params: Parameters,
     inputs: Inputs,
+    /// Input derivatives for the next fmi2DoStep (cleared by it).
+    rates: InputRates,
     /// The running simulation (after initialization), or a provisional one in initialization
     /// mode, rebuilt when a parameter or input changes.
     sim: Option<Simulation>,
@@ -147,6 +225,45 @@ pub struct Instance {
     stop_time: Option<f64>,
     /// Addresses of the FMU states this instance handed out and has not freed.
     pub live_states: Vec<usize>,
+}
+
+/// The input value a value reference names.
+fn input_slot(inputs: &mut Inputs, v: Vr) -> &mut f64 {
+    match v {
+        Vr::AirshipX => &mut inputs.position.x,
+        Vr::AirshipY => &mut inputs.position.y,
+        Vr::AirshipZ => &mut inputs.position.z,
+        Vr::AirshipVx => &mut inputs.velocity.x,
+        Vr::AirshipVy => &mut inputs.velocity.y,
+        Vr::AirshipVz => &mut inputs.velocity.z,
+        Vr::AirshipAx => &mut inputs.acceleration.x,
+        Vr::AirshipAy => &mut inputs.acceleration.y,
+        Vr::AirshipAz => &mut inputs.acceleration.z,
+        Vr::WindVx => &mut inputs.wind.x,
+        Vr::WindVy => &mut inputs.wind.y,
+        Vr::WindVz => &mut inputs.wind.z,
+        Vr::WinchRate => &mut inputs.winch_rate,
+        _ => unreachable!("only inputs have slots"),
+    }
+}
+
+/// The twelve outputs in value-reference order (body.x .. tether.min_tension).
+fn output_vector(o: &crate::simulation::Outputs) -> [f64; 12] {
+    let (p, v, f) = (o.body_position, o.body_velocity, o.top_force);
+    [
+        p.x,
+        p.y,
+        p.z,
+        v.x,
+        v.y,
+        v.z,
+        f.x,
+        f.y,
+        f.z,
+        o.top_tension,
+        o.length,
+        o.min_tension,
+    ]
 }
 
 /// A number as a person writes it: integers plainly, others in the shorter of the two notations.
@@ -177,6 +294,7 @@ impl Instance {
             state: State::Instantiated,
             params: Parameters::default(),
             inputs: Inputs::default(),
+            rates: InputRates::default(),
             sim: None,
             start_time: 0.0,
             stop_time: None,
@@ -266,6 +384,7 @@ impl Instance {
         self.state = State::Instantiated;
         self.params = Parameters::default();
         self.inputs = Inputs::default();
+        self.rates = InputRates::default();
         self.sim = None;
         self.start_time = 0.0;
         self.stop_time = None;
@@ -574,7 +693,8 @@ impl Instance {
                 t + h
             )));
         }
-        match sim.step(h) {
+        let rates = std::mem::take(&mut self.rates);
+        match sim.step_with(h, &rates) {
             Ok(()) => {
                 let notices = sim.take_notices();
                 for n in &notices {
@@ -594,6 +714,197 @@ impl Instance {
         }
     }
 
+    /// fmi2SetRealInputDerivatives: all values checked before any takes effect.
+    ///
+    /// Used: order 1 and 2 of the acceleration inputs (jerk, snap) and order 1 of the wind.
+    /// Accepted and not needed: derivatives of position and velocity inputs (the velocity and
+    /// acceleration inputs already give them), higher orders, and those of winch.rate (the
+    /// winch rate is held constant over a step).
+    pub fn set_input_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> FmiResult {
+        let mut rates = self.rates;
+        for ((&vr, &order), &x) in vrs.iter().zip(orders).zip(values) {
+            let v = Self::expect_type(vr, "Real")?;
+            if v.info().causality != Causality::Input {
+                return Err(Failure::error(format!(
+                    "{} is not an input",
+                    value_name(vr)
+                )));
+            }
+            if order < 1 {
+                return Err(Failure::error(format!(
+                    "order {order} for {} must be >= 1",
+                    v.info().name
+                )));
+            }
+            if !x.is_finite() {
+                return Err(Failure::error(format!(
+                    "derivative of order {order} of {} = {x} refused: it must be finite",
+                    v.info().name
+                )));
+            }
+            let slot = match (v, order) {
+                (Vr::AirshipAx, 1) => Some(&mut rates.jerk.x),
+                (Vr::AirshipAy, 1) => Some(&mut rates.jerk.y),
+                (Vr::AirshipAz, 1) => Some(&mut rates.jerk.z),
+                (Vr::AirshipAx, 2) => Some(&mut rates.snap.x),
+                (Vr::AirshipAy, 2) => Some(&mut rates.snap.y),
+                (Vr::AirshipAz, 2) => Some(&mut rates.snap.z),
+                (Vr::WindVx, 1) => Some(&mut rates.wind_rate.x),
+                (Vr::WindVy, 1) => Some(&mut rates.wind_rate.y),
+                (Vr::WindVz, 1) => Some(&mut rates.wind_rate.z),
+                _ => None,
+            };
+            if let Some(slot) = slot {
+                *slot = x;
+            }
+        }
+        self.rates = rates;
+        Ok(Status::Ok)
+    }
+
+    /// fmi2GetRealOutputDerivatives (order 1 only).
+    pub fn output_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        out: &mut [f64],
+    ) -> FmiResult {
+        let rates = self.rates;
+        let r = self.simulation()?.output_rates(&rates);
+        for ((&vr, &order), o) in vrs.iter().zip(orders).zip(out.iter_mut()) {
+            let v = Self::expect_type(vr, "Real")?;
+            if v.info().causality != Causality::Output {
+                return Err(Failure::error(format!(
+                    "{} is not an output",
+                    value_name(vr)
+                )));
+            }
+            if order != 1 {
+                return Err(Failure::error(format!(
+                    "order {order} for {}: maxOutputDerivativeOrder is 1",
+                    v.info().name
+                )));
+            }
+            *o = match v {
+                Vr::BodyX => r.body_velocity.x,
+                Vr::BodyY => r.body_velocity.y,
+                Vr::BodyZ => r.body_velocity.z,
+                Vr::BodyVx => r.body_acceleration.x,
+                Vr::BodyVy => r.body_acceleration.y,
+                Vr::BodyVz => r.body_acceleration.z,
+                Vr::TopFx => r.top_force.x,
+                Vr::TopFy => r.top_force.y,
+                Vr::TopFz => r.top_force.z,
+                Vr::TopTension => r.top_tension,
+                Vr::TetherLength => r.length,
+                Vr::TetherMinTension => r.min_tension,
+                _ => unreachable!("every output is listed above"),
+            };
+        }
+        Ok(Status::Ok)
+    }
+
+    /// fmi2GetDirectionalDerivative: d(outputs)/d(inputs) along `dv_known`.
+    ///
+    /// The top force's response to the airship acceleration is analytic (minus the apparent
+    /// mass, from the link system); every other partial is a central difference of the output
+    /// map at the current state (the acceleration parts of it are linear, so those differences
+    /// are exact to round-off).
+    pub fn directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        out: &mut [f64],
+    ) -> FmiResult {
+        let mut known = Vec::with_capacity(knowns.len());
+        for (&vr, &dv) in knowns.iter().zip(dv_known) {
+            let v = Self::expect_type(vr, "Real")?;
+            if v.info().causality != Causality::Input {
+                return Err(Failure::error(format!(
+                    "known {} is not an input",
+                    value_name(vr)
+                )));
+            }
+            if !dv.is_finite() {
+                return Err(Failure::error(format!(
+                    "dvKnown for {} = {dv} must be finite",
+                    v.info().name
+                )));
+            }
+            known.push((v, dv));
+        }
+        let mut wanted = Vec::with_capacity(unknowns.len());
+        for &vr in unknowns {
+            let v = Self::expect_type(vr, "Real")?;
+            if v.info().causality != Causality::Output {
+                return Err(Failure::error(format!(
+                    "unknown {} is not an output",
+                    value_name(vr)
+                )));
+            }
+            wanted.push(v);
+        }
+        let is_acc = |v: Vr| matches!(v, Vr::AirshipAx | Vr::AirshipAy | Vr::AirshipAz);
+        let base = self.inputs;
+        let sim = self.simulation()?;
+        let shifted = |part: &dyn Fn(Vr) -> bool, eps: f64| {
+            let mut inp = base;
+            for &(v, dv) in &known {
+                if part(v) {
+                    *input_slot(&mut inp, v) += eps * dv;
+                }
+            }
+            inp
+        };
+        let central = |sim: &mut Simulation, part: &dyn Fn(Vr) -> bool| -> [f64; 12] {
+            let (scale, size) = known.iter().filter(|(v, _)| part(*v)).fold(
+                (1.0f64, 0.0f64),
+                |(s, m), &(v, dv)| {
+                    let mut inp = base;
+                    (s.max(input_slot(&mut inp, v).abs()), m.max(dv.abs()))
+                },
+            );
+            if size == 0.0 {
+                return [0.0; 12];
+            }
+            let eps = 1e-6 * scale / size;
+            let plus = output_vector(&sim.outputs_at(&shifted(part, eps)));
+            let minus = output_vector(&sim.outputs_at(&shifted(part, -eps)));
+            std::array::from_fn(|k| (plus[k] - minus[k]) / (2.0 * eps))
+        };
+        let rest = central(sim, &|v| !is_acc(v));
+        let by_acc = central(sim, &is_acc);
+        let mut da = Vector3::zeros();
+        for &(v, dv) in &known {
+            match v {
+                Vr::AirshipAx => da.x += dv,
+                Vr::AirshipAy => da.y += dv,
+                Vr::AirshipAz => da.z += dv,
+                _ => {}
+            }
+        }
+        let df = sim.top_force_by_acceleration() * da;
+        let force = sim.outputs().top_force;
+        for (o, v) in out.iter_mut().zip(&wanted) {
+            let k = *v as usize - Vr::BodyX as usize;
+            *o = rest[k]
+                + match v {
+                    Vr::TopFx => df.x,
+                    Vr::TopFy => df.y,
+                    Vr::TopFz => df.z,
+                    Vr::TopTension if force.norm() > 0.0 => force.dot(&df) / force.norm(),
+                    _ => by_acc[k],
+                };
+        }
+        Ok(Status::Ok)
+    }
+
     /// fmi2LastSuccessfulTime.
     pub fn last_successful_time(&self) -> f64 {
         self.sim.as_ref().map_or(self.start_time, |s| s.time())
@@ -605,6 +916,7 @@ impl Instance {
             state: self.state,
             params: self.params,
             inputs: self.inputs,
+            rates: self.rates,
             sim: self.sim.clone(),
             start_time: self.start_time,
             stop_time: self.stop_time,
@@ -616,6 +928,7 @@ impl Instance {
         self.state = s.state;
         self.params = s.params;
         self.inputs = s.inputs;
+        self.rates = s.rates;
         self.sim = s.sim.clone();
         self.start_time = s.start_time;
         self.stop_time = s.stop_time;

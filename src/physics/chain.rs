@@ -157,15 +157,23 @@ impl<const D: usize> Chain<D> {
         chain
     }
 
+    /// Mass of node `i`, kg, from the link lengths by the half-half rule. Every update goes
+    /// through here, so a chain rebuilt from its lengths has bit-identical masses.
+    fn node_mass(&self, i: usize) -> f64 {
+        let n = self.lengths.len();
+        let half = |k: usize| 0.5 * self.props.linear_density * self.lengths[k];
+        match i {
+            0 => half(0),
+            _ if i == n => half(n - 1) + self.props.body_mass,
+            _ => half(i - 1) + half(i),
+        }
+    }
+
     fn update_masses(&mut self) {
         let n = self.lengths.len();
-        self.mass.iter_mut().for_each(|m| *m = 0.0);
-        for (k, l) in self.lengths.iter().enumerate() {
-            let half = 0.5 * self.props.linear_density * l;
-            self.mass[k] += half;
-            self.mass[k + 1] += half;
+        for i in 0..=n {
+            self.mass[i] = self.node_mass(i);
         }
-        self.mass[n] += self.props.body_mass;
         self.inv_mass[0] = 0.0;
         for i in 1..=n {
             self.inv_mass[i] = 1.0 / self.mass[i];
@@ -175,14 +183,17 @@ impl<const D: usize> Chain<D> {
     /// Sets the first link's length l_1 (m), its rate l'_1 (m/s, the payout speed) and its
     /// second derivative l''_1 (m/s^2), and updates the two node masses that depend on it.
     pub fn set_top(&mut self, length: f64, rate: f64, accel: f64) {
-        let old_half = 0.5 * self.props.linear_density * self.lengths[0];
-        let new_half = 0.5 * self.props.linear_density * length;
         self.lengths[0] = length;
         self.top_rate = rate;
         self.top_accel = accel;
-        self.mass[0] = new_half;
-        self.mass[1] += new_half - old_half;
+        self.mass[0] = self.node_mass(0);
+        self.mass[1] = self.node_mass(1);
         self.inv_mass[1] = 1.0 / self.mass[1];
+    }
+
+    /// The first link's second length derivative l''_1, m/s^2.
+    pub fn top_accel(&self) -> f64 {
+        self.top_accel
     }
 
     /// The first link's length rate l'_1, m/s.
@@ -310,6 +321,18 @@ impl<const D: usize> Chain<D> {
     /// inertia m_0 a_0 (node 0 rides with the attachment).
     pub fn top_force(&self, att: &Attachment<D>) -> Vector<D> {
         self.ws.e[0] * self.ws.tension[0] + self.ws.force[0] - att.acceleration * self.mass[0]
+    }
+
+    /// The axial apparent mass of the chain at the attachment from the last evaluation, kg:
+    /// (J M^-1 J^T)^-1 in its first entry. The top force depends on the attachment
+    /// acceleration a_0 as dF/da_0 = -(m_ax e_1 e_1^T + m_0 I): a rigid link passes the axial
+    /// part of an acceleration on to the whole chain at once, the transverse part only to node 0.
+    pub fn axial_apparent_mass(&mut self) -> f64 {
+        let mut unit = vec![0.0; self.links()];
+        unit[0] = 1.0;
+        let Workspace { e, solver, .. } = &mut self.ws;
+        solver.solve(e, &self.inv_mass, &mut unit);
+        unit[0]
     }
 
     /// Computes the external node forces for the given state into the workspace.
