@@ -929,7 +929,7 @@ fn out_of_range_parameters() {
             Vr::SolverTolerance,
             0.5,
             "solver.tolerance",
-            &["5e-1", "1e-12", "1e-2"],
+            &["0.5", "1e-12", "1e-2"],
         ),
         (Vr::EnvGravity, f64::NAN, "env.gravity", &["NaN"]),
         (

@@ -881,6 +881,10 @@ fn energy_is_conserved_with_fixed_top_and_no_drag() {
         worst < bound,
         "energy drift {worst:e} J beyond the error-control bound {bound:e} J"
     );
+    // The bound above is a worst case (every local error aligned with grad E, at the size of
+    // the 4th-order estimate while the 5th-order solution is kept). A second, empirical bound:
+    // 1e-6 of the swing energy, ~500 times the drift measured here (1.8e-9) and still a
+    // million times tighter than any error in the forces or the projection would allow.
     assert!(
         worst < 1e-6 * swing,
         "energy drift {worst:e} J of a {swing} J swing"
@@ -972,7 +976,8 @@ fn energy_change_equals_top_force_work_with_moving_top() {
         w_top > 1.0,
         "the test is void: the top did no work ({w_top} J)"
     );
-    // Far tighter than the bound in practice; require at least 1e-7 of the work exchanged.
+    // Empirically far tighter than the worst-case bound (measured 2e-10 of the work); 1e-7 of
+    // the work exchanged leaves a margin of ~500 and would catch a missing m_0 a_0 in F_top.
     assert!(
         worst < 1e-7 * w_top,
         "energy balance {worst:e} J vs work {w_top} J"
@@ -1080,7 +1085,8 @@ fn momentum_change_equals_impulse_of_loads_less_top_force() {
     }
     // Runge-Kutta steps preserve linear invariants exactly, so the only sources of mismatch are
     // the velocity projections (which exchange an impulse of the size of the local error with
-    // the attachment) and round-off: bounded by steps * tol * momentum scale.
+    // the attachment) and round-off: bounded by steps * tol * momentum scale per component
+    // (times 3 for the norm over the three components, a generous sqrt(3)).
     let bound = stepper.stats.accepted as f64 * tol * momentum_scale * 3.0;
     println!(
         "momentum balance over 10 s: max |dP - J| {worst:.2e} N s, max |J| {largest:.2} N s (bound {bound:.1e})"
@@ -1202,9 +1208,9 @@ fn check_equilibrium_is_steady<const D: usize>(att: Attachment<D>, wind: Vector<
     let worst = worst / G;
     // The equilibrium's direction fixed points converge to 1e-15 and the altitudes to 1e-9 m
     // (ISA density changes by ~1e-4 per metre, so ~1e-13 relative in the loads); with node
-    // masses of 0.03 kg against tensions of ~200 N, a relative force error delta moves the
-    // accelerations by ~delta * 200 N / 0.03 kg. The bound 1e-8 g corresponds to force
-    // residuals of ~1e-12 of the tension.
+    // masses of 0.03 kg against tensions of ~200 N, a force residual delta (relative to the
+    // tension) moves the accelerations by ~delta * 200 N / 0.03 kg = ~700 delta g. The bound
+    // 1e-8 g is a force residual of ~1.5e-11 of the tension (~100 ulps).
     assert!(
         worst < 1e-8,
         "D = {D}: node accelerations of the steady shape differ from a_0 by {worst:e} g"

@@ -268,9 +268,10 @@ fn output_vector(o: &crate::simulation::Outputs) -> [f64; 12] {
 
 /// A number as a person writes it: integers plainly, others in the shorter of the two notations.
 fn number(x: f64) -> String {
-    if x.is_finite() && x == x.trunc() && x.abs() < 1e15 {
+    let m = x.abs();
+    if x.is_finite() && x == x.trunc() && m < 1e4 {
         format!("{}", x as i64)
-    } else if x == 0.0 || !x.is_finite() || (1e-4..1e6).contains(&x.abs()) {
+    } else if !x.is_finite() || (m > 1e-2 && m < 1e4) {
         format!("{x}")
     } else {
         format!("{x:e}")
