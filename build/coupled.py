@@ -48,7 +48,7 @@ TETHER_INPUT = ["airship." + n for n in AIRSHIP_STATE]
 TOP_FORCE = ["top.fx", "top.fy", "top.fz"]
 AIRSHIP_FORCE = ["force.fx", "force.fy", "force.fz"]
 WIND = ["wind.vx", "wind.vy", "wind.vz"]
-AIRSHIP_OUT = AIRSHIP_STATE + ["control.fx", "control.fy", "control.fz", "drag.fx", "drag.fy",
+AIRSHIP_OUT = AIRSHIP_STATE + AIRSHIP_FORCE + ["control.fx", "control.fy", "control.fz", "drag.fx", "drag.fy",
                                "drag.fz", "work.tether", "work.control", "work.drag",
                                "work.disturbance"]
 TETHER_OUT = ["body.x", "body.y", "body.z", "body.vx", "body.vy", "body.vz", "top.fx", "top.fy",

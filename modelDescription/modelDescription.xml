@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{3d3601d2-4f4d-acf6-d4d4-63cb5246ded9}" description="Finite-segment tether with an end body (rigid links, lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{e974269f-31cb-389a-f4b7-f624b85b0327}" description="Finite-segment tether with an end body (rigid links, lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tether" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -182,6 +182,9 @@
     </ScalarVariable>
     <ScalarVariable name="winch.remesh_jump" valueReference="43" description="largest relative jump in top tension caused by a split or merge so far" causality="local" variability="continuous" initial="calculated">
       <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.max_steps" valueReference="44" description="internal steps allowed in one communication step before fmi2Discard (bounds the time of one fmi2DoStep)" causality="parameter" variability="tunable" initial="exact">
+      <Integer min="1" max="1000000000" start="1000000"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

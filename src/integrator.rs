@@ -42,7 +42,7 @@ pub enum IntegrationError {
         /// Step size that failed, s.
         step: f64,
     },
-    /// The step budget of one call was used up.
+    /// The step budget (see [`Dopri5::budget`]) was used up.
     TooManySteps {
         /// Time reached, s.
         time: f64,
@@ -68,15 +68,15 @@ impl std::fmt::Display for IntegrationError {
             IntegrationError::TooManySteps { time } => {
                 write!(
                     f,
-                    "more than {MAX_STEPS} internal steps in one communication step, stopped at t = {time} s"
+                    "the internal step budget (solver.max_steps) was used up at t = {time} s"
                 )
             }
         }
     }
 }
 
-/// Internal steps allowed in one call before giving up (a guard against hangs).
-pub const MAX_STEPS: u64 = 5_000_000;
+/// Default step budget: internal steps allowed before giving up (a guard against hangs).
+pub const DEFAULT_BUDGET: u64 = 1_000_000;
 
 // Dormand-Prince 5(4) coefficients (Hairer, Norsett & Wanner, Solving ODEs I, table 5.2).
 const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
@@ -133,6 +133,9 @@ pub struct Dopri5 {
     pub last_error: f64,
     /// Work done so far.
     pub stats: Stats,
+    /// Internal steps (accepted or rejected) still allowed; the caller refills it, for
+    /// example once per communication step.
+    pub budget: u64,
 }
 
 impl Dopri5 {
@@ -140,6 +143,7 @@ impl Dopri5 {
     pub fn new() -> Self {
         Dopri5 {
             last_error: 1e-4,
+            budget: DEFAULT_BUDGET,
             ..Default::default()
         }
     }
@@ -185,13 +189,12 @@ impl Dopri5 {
         } else {
             self.initial_step(sys, t, y, tol, t1 - t0)
         };
-        let mut steps = 0u64;
         let mut rejected_last = false;
         loop {
-            if steps >= MAX_STEPS {
+            if self.budget == 0 {
                 return Err(IntegrationError::TooManySteps { time: t });
             }
-            steps += 1;
+            self.budget -= 1;
             let remaining = t1 - t;
             // Land exactly on t1; stretch by at most 1 % rather than leave a sliver.
             let last = h >= remaining * 0.99;

@@ -62,6 +62,9 @@ pub struct Parameters {
     pub min_length: f64,
     /// `winch.max_length`: deployed length at which payout stops, m.
     pub max_length: f64,
+    /// `solver.max_steps`: internal steps allowed in one communication step (then
+    /// fmi2Discard): a bound on the time one fmi2DoStep can take.
+    pub max_steps: i32,
 }
 
 impl Default for Parameters {
@@ -83,6 +86,7 @@ impl Default for Parameters {
             tolerance: 1e-6,
             min_length: 1.0,
             max_length: 10_000.0,
+            max_steps: 1_000_000,
         }
     }
 }
@@ -157,6 +161,7 @@ impl Parameters {
         w.u64(self.atmosphere as u64);
         w.bool(self.planar);
         w.u64(self.init_mode as u64);
+        w.u64(self.max_steps as u64);
     }
 
     /// Reads parameters back from a serialized FMU state, checking them.
@@ -183,6 +188,10 @@ impl Parameters {
             2 => InitMode::Hanging,
             m => return Err(format!("init.mode = {m} is not an item")),
         };
+        let max_steps = r.u64()?;
+        if !(1..=i32::MAX as u64).contains(&max_steps) {
+            return Err(format!("solver.max_steps = {max_steps} is out of range"));
+        }
         let p = Parameters {
             segments: segments as i32,
             length: x[0],
@@ -200,6 +209,7 @@ impl Parameters {
             atmosphere,
             planar,
             init_mode,
+            max_steps: max_steps as i32,
         };
         if x.iter().any(|&v| v < 0.0) || p.length <= 0.0 || !(1e-12..=1e-2).contains(&p.tolerance) {
             return Err("a parameter is out of its range".into());

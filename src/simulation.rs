@@ -614,6 +614,7 @@ impl Simulation {
         self.params.cd_tangential = params.cd_tangential;
         self.params.body_cd_area = params.body_cd_area;
         self.params.air_density = params.air_density;
+        self.params.max_steps = params.max_steps;
         let atm = self.params.atmosphere_model();
         let p = self.params;
         dispatch!(&mut self.engine, e => e.chain.set_tunables(p.cd_normal, p.cd_tangential, p.body_cd_area, atm));
@@ -646,6 +647,8 @@ impl Simulation {
     pub fn step_with(&mut self, h: f64, rates: &InputRates) -> Result<(), ModelError> {
         let (t, tol, inputs) = (self.time, self.params.tolerance, self.inputs);
         self.cached = None;
+        let budget = self.params.max_steps as u64;
+        dispatch!(&mut self.engine, e => e.stepper.budget = budget);
         let winch = &mut self.winch;
         let result = dispatch!(&mut self.engine, e => e.step(t, h, &inputs, rates, tol, winch));
         match &result {

@@ -53,6 +53,7 @@ pub enum Vr {
     WinchMaxLength,
     WinchRemeshEvents,
     WinchRemeshJump,
+    SolverMaxSteps,
 }
 
 impl Vr {
@@ -632,6 +633,19 @@ pub const VARIABLES: &[Variable] = &[
         description: "largest relative jump in top tension caused by a split or merge so far",
         depends_on: &[],
     },
+    Variable {
+        vr: Vr::SolverMaxSteps,
+        name: "solver.max_steps",
+        ty: Type::Integer,
+        causality: C::Parameter,
+        variability: V::Tunable,
+        initial: Some(Initial::Exact),
+        unit: None,
+        min: Some(1.0),
+        max: Some(1e9),
+        description: "internal steps allowed in one communication step before fmi2Discard (bounds the time of one fmi2DoStep)",
+        depends_on: &[],
+    },
 ];
 
 /// Start value of a variable as it appears in the XML, from the default parameters.
@@ -653,6 +667,7 @@ pub fn start_value(vr: Vr) -> Option<String> {
         Vr::WinchMinLength => real(p.min_length),
         Vr::WinchMaxLength => real(p.max_length),
         Vr::TetherSegments => Some(p.segments.to_string()),
+        Vr::SolverMaxSteps => Some(p.max_steps.to_string()),
         Vr::EnvAtmosphere => Some((p.atmosphere as i32).to_string()),
         Vr::InitMode => Some((p.init_mode as i32).to_string()),
         Vr::ModelPlanar => Some(p.planar.to_string()),

@@ -741,20 +741,23 @@ fn equal_mass_chain_frequencies_are_laguerre_roots() {
         );
         let w2 = hanging_omega_squared(&mut chain);
         let roots = laguerre_roots(n);
+        let x_max = roots[n - 1];
         for (k, (w, x)) in w2.iter().zip(&roots).enumerate() {
             let got = w * l / G;
-            let rel = (got - x).abs() / x;
-            // FD truncation ~(1e-5)^2 and round-off ~1e-16 * n / 1e-5 per entry: ~1e-10;
-            // 1e-7 leaves room for the growth of both with n.
+            // Eigenvalues of a symmetric matrix move by at most the norm of its perturbation
+            // (Weyl), so the error is measured against the largest root. The Jacobian entries
+            // carry FD truncation ~(1e-5)^2 and round-off ~eps * (n g/l) / 1e-5 relative to
+            // the largest entry: ~1e-10; 1e-8 leaves a margin for the matrix norm over n rows.
+            let rel = (got - x).abs() / x_max;
             assert!(
-                rel < 1e-7,
+                rel < 1e-8,
                 "n = {n}, mode {}: omega^2 l/g = {got} vs Laguerre root {x}",
                 k + 1
             );
             worst = worst.max(rel);
         }
     }
-    println!("Laguerre roots: worst rel err of omega^2 l/g {worst:.2e}");
+    println!("Laguerre roots: worst error of omega^2 l/g relative to the largest root {worst:.2e}");
 }
 
 /// Heavy chain, negligible body: omega_k sqrt(L/g) tends to j_{0,k}/2 as n grows.

@@ -481,6 +481,7 @@ impl Instance {
         let v = Self::expect_type(vr, "Integer")?;
         Ok(match v {
             Vr::TetherSegments => self.params.segments,
+            Vr::SolverMaxSteps => self.params.max_steps,
             Vr::EnvAtmosphere => self.params.atmosphere as i32,
             Vr::InitMode => self.params.init_mode as i32,
             Vr::WinchRemeshEvents => self.simulation()?.remesh().0.min(i32::MAX as u64) as i32,
@@ -603,6 +604,10 @@ impl Instance {
                 Vr::TetherSegments => {
                     Self::check_range(v, x as f64)?;
                     p.segments = x;
+                }
+                Vr::SolverMaxSteps => {
+                    Self::check_range(v, x as f64)?;
+                    p.max_steps = x;
                 }
                 Vr::EnvAtmosphere => {
                     p.atmosphere = match x {
