@@ -194,8 +194,10 @@ fn driven<const D: usize, A: Fn(f64) -> Attachment<D>>(
 /// constraint manifold to first order, so the Jacobian is the linearized dynamics
 /// x'' = -M^-1 K x with K symmetric. M^(1/2) (M^-1 K) M^(-1/2) is then symmetric, and its
 /// eigenvalues are the omega^2. Central differences are exact for the linear part and the
-/// accelerations are odd in x, so the truncation error is O(eps^2); round-off contributes
-/// O(eps_machine * g / eps).
+/// accelerations are odd in x, so the truncation error is O((eps/l)^2) (measured: (eps/l)^2
+/// for one link, ~100 (eps/l)^2 for the top mode of 20 links). The horizontal accelerations
+/// are all proportional to the displacements (nothing large cancels in them), so round-off
+/// stays at ~n eps_machine relative. With eps = 1e-7 l both are ~1e-12.
 fn hanging_omega_squared(chain: &mut Chain<2>) -> Vec<f64> {
     let n = chain.links();
     let att = Attachment::at_rest(Vector2::zeros());
@@ -203,7 +205,7 @@ fn hanging_omega_squared(chain: &mut Chain<2>) -> Vec<f64> {
     let mut vel = vec![0.0; 2 * n];
     equilibrium::hanging(chain, &att, &mut pos, &mut vel);
     let wind = Vector2::zeros();
-    let eps = 1e-5
+    let eps = 1e-7
         * chain
             .lengths()
             .iter()
@@ -745,12 +747,11 @@ fn equal_mass_chain_frequencies_are_laguerre_roots() {
         for (k, (w, x)) in w2.iter().zip(&roots).enumerate() {
             let got = w * l / G;
             // Eigenvalues of a symmetric matrix move by at most the norm of its perturbation
-            // (Weyl), so the error is measured against the largest root. The Jacobian entries
-            // carry FD truncation ~(1e-5)^2 and round-off ~eps * (n g/l) / 1e-5 relative to
-            // the largest entry: ~1e-10; 1e-8 leaves a margin for the matrix norm over n rows.
+            // (Weyl), so the error is measured against the largest root. The Jacobian's
+            // relative error is ~1e-12 (see `hanging_omega_squared`); 1e-10 is a margin of 100.
             let rel = (got - x).abs() / x_max;
             assert!(
-                rel < 1e-8,
+                rel < 1e-10,
                 "n = {n}, mode {}: omega^2 l/g = {got} vs Laguerre root {x}",
                 k + 1
             );
@@ -778,10 +779,11 @@ fn heavy_chain_frequencies_converge_to_bessel_zeros() {
             for k in 0..3 {
                 let got = w2[k].sqrt() * (length / G).sqrt();
                 errors[k] = (got - 0.5 * J0[k]).abs() / (0.5 * J0[k]);
-                // Discretization error is O(1/n) (about 1/(4n) for equal masses).
+                // Discretization error is O(1/n) (about 1/(4n) for equal masses, O(1/n^2)
+                // without a body): doubling n must at least nearly halve it.
                 assert!(
-                    errors[k] < previous[k],
-                    "body {body_fraction}, n = {n}, mode {}: error grew",
+                    errors[k] < previous[k] / 1.9,
+                    "body {body_fraction}, n = {n}, mode {}: error did not halve",
                     k + 1
                 );
             }

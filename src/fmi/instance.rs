@@ -227,9 +227,9 @@ pub struct Instance {
     pub live_states: Vec<usize>,
 }
 
-/// The input value a value reference names.
-fn input_slot(inputs: &mut Inputs, v: Vr) -> &mut f64 {
-    match v {
+/// The input value a value reference names, if it names an input.
+fn input_slot(inputs: &mut Inputs, v: Vr) -> Option<&mut f64> {
+    Some(match v {
         Vr::AirshipX => &mut inputs.position.x,
         Vr::AirshipY => &mut inputs.position.y,
         Vr::AirshipZ => &mut inputs.position.z,
@@ -243,8 +243,28 @@ fn input_slot(inputs: &mut Inputs, v: Vr) -> &mut f64 {
         Vr::WindVy => &mut inputs.wind.y,
         Vr::WindVz => &mut inputs.wind.z,
         Vr::WinchRate => &mut inputs.winch_rate,
-        _ => unreachable!("only inputs have slots"),
-    }
+        _ => return None,
+    })
+}
+
+/// The Real parameter a value reference names, if it names one (tether.length included: its
+/// start value is the initial length).
+fn real_parameter_slot(p: &mut Parameters, v: Vr) -> Option<&mut f64> {
+    Some(match v {
+        Vr::TetherLength => &mut p.length,
+        Vr::TetherLinearDensity => &mut p.linear_density,
+        Vr::TetherDiameter => &mut p.diameter,
+        Vr::TetherCdNormal => &mut p.cd_normal,
+        Vr::TetherCdTangential => &mut p.cd_tangential,
+        Vr::BodyMass => &mut p.body_mass,
+        Vr::BodyCdArea => &mut p.body_cd_area,
+        Vr::EnvGravity => &mut p.gravity,
+        Vr::EnvAirDensity => &mut p.air_density,
+        Vr::SolverTolerance => &mut p.tolerance,
+        Vr::WinchMinLength => &mut p.min_length,
+        Vr::WinchMaxLength => &mut p.max_length,
+        _ => return None,
+    })
 }
 
 /// The twelve outputs in value-reference order (body.x .. tether.min_tension).
@@ -421,33 +441,16 @@ impl Instance {
     /// Reads one Real.
     pub fn get_real(&mut self, vr: u32) -> Result<f64, Failure> {
         let v = Self::expect_type(vr, "Real")?;
-        let p = &self.params;
-        let i = &self.inputs;
+        let (mut i, mut p) = (self.inputs, self.params);
+        if let Some(x) = input_slot(&mut i, v) {
+            return Ok(*x);
+        }
+        if v != Vr::TetherLength
+            && let Some(x) = real_parameter_slot(&mut p, v)
+        {
+            return Ok(*x);
+        }
         Ok(match v {
-            Vr::AirshipX => i.position.x,
-            Vr::AirshipY => i.position.y,
-            Vr::AirshipZ => i.position.z,
-            Vr::AirshipVx => i.velocity.x,
-            Vr::AirshipVy => i.velocity.y,
-            Vr::AirshipVz => i.velocity.z,
-            Vr::AirshipAx => i.acceleration.x,
-            Vr::AirshipAy => i.acceleration.y,
-            Vr::AirshipAz => i.acceleration.z,
-            Vr::WindVx => i.wind.x,
-            Vr::WindVy => i.wind.y,
-            Vr::WindVz => i.wind.z,
-            Vr::WinchRate => i.winch_rate,
-            Vr::TetherLinearDensity => p.linear_density,
-            Vr::TetherDiameter => p.diameter,
-            Vr::TetherCdNormal => p.cd_normal,
-            Vr::TetherCdTangential => p.cd_tangential,
-            Vr::BodyMass => p.body_mass,
-            Vr::BodyCdArea => p.body_cd_area,
-            Vr::EnvGravity => p.gravity,
-            Vr::EnvAirDensity => p.air_density,
-            Vr::SolverTolerance => p.tolerance,
-            Vr::WinchMinLength => p.min_length,
-            Vr::WinchMaxLength => p.max_length,
             Vr::TetherLength
                 if matches!(self.state, State::Instantiated | State::InitializationMode) =>
             {
@@ -560,33 +563,9 @@ impl Instance {
             } else {
                 Self::check_range(v, x)?;
             }
-            let slot: &mut f64 = match v {
-                Vr::AirshipX => &mut i.position.x,
-                Vr::AirshipY => &mut i.position.y,
-                Vr::AirshipZ => &mut i.position.z,
-                Vr::AirshipVx => &mut i.velocity.x,
-                Vr::AirshipVy => &mut i.velocity.y,
-                Vr::AirshipVz => &mut i.velocity.z,
-                Vr::AirshipAx => &mut i.acceleration.x,
-                Vr::AirshipAy => &mut i.acceleration.y,
-                Vr::AirshipAz => &mut i.acceleration.z,
-                Vr::WindVx => &mut i.wind.x,
-                Vr::WindVy => &mut i.wind.y,
-                Vr::WindVz => &mut i.wind.z,
-                Vr::WinchRate => &mut i.winch_rate,
-                Vr::TetherLength => &mut p.length,
-                Vr::TetherLinearDensity => &mut p.linear_density,
-                Vr::TetherDiameter => &mut p.diameter,
-                Vr::TetherCdNormal => &mut p.cd_normal,
-                Vr::TetherCdTangential => &mut p.cd_tangential,
-                Vr::BodyMass => &mut p.body_mass,
-                Vr::BodyCdArea => &mut p.body_cd_area,
-                Vr::EnvGravity => &mut p.gravity,
-                Vr::EnvAirDensity => &mut p.air_density,
-                Vr::SolverTolerance => &mut p.tolerance,
-                Vr::WinchMinLength => &mut p.min_length,
-                Vr::WinchMaxLength => &mut p.max_length,
-                _ => unreachable!("settable() refused the others"),
+            let slot = match input_slot(&mut i, v) {
+                Some(slot) => slot,
+                None => real_parameter_slot(&mut p, v).expect("settable() refused the others"),
             };
             *slot = x;
         }
@@ -863,7 +842,7 @@ impl Instance {
             let mut inp = base;
             for &(v, dv) in &known {
                 if part(v) {
-                    *input_slot(&mut inp, v) += eps * dv;
+                    *input_slot(&mut inp, v).expect("knowns are inputs") += eps * dv;
                 }
             }
             inp
@@ -873,7 +852,8 @@ impl Instance {
                 (1.0f64, 0.0f64),
                 |(s, m), &(v, dv)| {
                     let mut inp = base;
-                    (s.max(input_slot(&mut inp, v).abs()), m.max(dv.abs()))
+                    let x = input_slot(&mut inp, v).expect("knowns are inputs").abs();
+                (s.max(x), m.max(dv.abs()))
                 },
             );
             if size == 0.0 {
