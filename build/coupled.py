@@ -188,10 +188,9 @@ def _iterate(air, teth, tol, max_iterations):
 
 
 def _residual(air, teth):
-    """How far the exchanged values are from consistent: the airship acceleration the tether
-    was given minus the airship's own, and the force the airship was given minus the
-    tether's, both after the iteration (m/s2 and N scaled to the same footing is not needed:
-    each is reported in its own unit, the larger is returned)."""
+    """How far the exchanged values are from consistent after the iteration: the larger of
+    |acceleration the tether was given - the airship's own| (m/s2) and |force the airship was
+    given - the tether's| (N)."""
     da = np.abs(teth.get(*TETHER_INPUT[6:]) - air.get("ax", "ay", "az")).max()
     df = np.abs(air.get(*AIRSHIP_FORCE) - teth.get(*TOP_FORCE)).max()
     return max(da, df)
@@ -221,6 +220,9 @@ def run_libcosim(scene):
     _ok(ex.add_manipulator(manipulator), "manipulator")
     for idx, vr, params in ((ia, vra, scene.airship), (it, vrt, scene.tether)):
         for name, value in params.items():
+            if name not in vr:
+                raise ValueError(f"libcosim does not offer {name} (it ignores FMI 2.0 "
+                                 f"Enumeration variables such as init.mode, env.atmosphere)")
             if isinstance(value, bool):
                 ok = ex.boolean_initial_value(idx, vr[name], value)
             elif isinstance(value, int):
@@ -282,12 +284,12 @@ def plot(rows, path, title):
     b.set_ylabel("force of the tether on the airship [N]")
     b.set_title("Top tension")
     b.legend()
-    d.plot(c["body.x"], c["body.z"], lw=0.8, label="end body")
-    d.plot(c["airship.x"], c["airship.z"] - 550.0, lw=0.8, label="airship, 550 m lower")
-    d.set_xlabel("x [m]")
-    d.set_ylabel("z [m]")
-    d.set_title("End body path")
-    d.axis("equal")
+    d.plot(c["body.x"], c["body.z"], lw=0.8)
+    d.plot(c["body.x"][:1], c["body.z"][:1], "ko", ms=4, label="start")
+    d.plot(c["body.x"][-1:], c["body.z"][-1:], "ks", ms=4, label="end")
+    d.set_xlabel("body x [m]")
+    d.set_ylabel("body altitude z [m] (vertical exaggerated)")
+    d.set_title("End body path, 550 m below the airship")
     d.legend()
     fig.suptitle(title)
     fig.tight_layout()
@@ -309,6 +311,8 @@ def main():
     timings["FMPy, libcosim's sequence"] = time.process_time() - t0
     lib = None
     try:
+        from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+        log_output_level(CosimLogLevel.ERROR)  # not its warning about the Enumerations
         t0 = time.process_time()
         lib = run_libcosim(scene)
         timings["libcosim"] = time.process_time() - t0

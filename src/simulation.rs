@@ -656,6 +656,7 @@ impl Simulation {
             Err(ModelError::StepFailed { time, .. }) => self.time = *time,
             Err(_) => {}
         }
+        self.advance_inputs(self.time - t, rates);
         if result.is_ok() {
             let o = self.outputs();
             if o.min_tension < 0.0 && !self.winch.slack {
@@ -738,6 +739,18 @@ impl Simulation {
     pub fn top_force_by_acceleration(&mut self) -> Matrix3<f64> {
         let (inputs, winch) = (self.inputs, &self.winch);
         dispatch!(&mut self.engine, e => e.top_force_by_acceleration(&inputs, winch))
+    }
+
+    /// Moves the attachment and wind inputs along the motion of a step of `tau` seconds, so
+    /// that inputs the master does not set again continue that motion.
+    fn advance_inputs(&mut self, tau: f64, rates: &InputRates) {
+        let i = &mut self.inputs;
+        let (a, j, s) = (i.acceleration, rates.jerk, rates.snap);
+        let (t2, t3, t4) = (tau * tau, tau * tau * tau, tau * tau * tau * tau);
+        i.position += i.velocity * tau + a * (t2 / 2.0) + j * (t3 / 6.0) + s * (t4 / 24.0);
+        i.velocity += a * tau + j * (t2 / 2.0) + s * (t3 / 6.0);
+        i.acceleration += j * tau + s * (t2 / 2.0);
+        i.wind += rates.wind_rate * tau;
     }
 
     /// Takes the warnings raised since the last call (winch limits, slack episodes).

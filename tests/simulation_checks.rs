@@ -1,6 +1,6 @@
 //! Physics verification through the `Simulation` interface (parameters and inputs in, stepping,
 //! outputs out): static hang, the pendulum period, planar versus spatial runs, payout at
-//! constant speed, and constraint drift over a long run.
+//! constant speed, constraint drift over a long run, and outputs read right after a step.
 //!
 //! Run with `cargo test --release --test simulation_checks -- --nocapture` to see the measured
 //! errors.
@@ -417,4 +417,53 @@ fn long_run_keeps_link_lengths_at_round_off() {
     );
     assert!(sim.time() > 399.0);
     assert!(worst < bound, "link lengths drifted by {worst:e} relative");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Outputs right after a step
+// ---------------------------------------------------------------------------------------------
+
+/// Outputs read right after a step, before new inputs arrive, are those of the attachment moved on by that step.
+#[test]
+fn outputs_after_step_use_the_attachment_advanced_over_the_step() {
+    let params = Parameters {
+        segments: 20,
+        length: 110.0,
+        ..Parameters::default()
+    };
+    let mut ship = Airship {
+        position: Vector3::new(0.0, 0.0, 1000.0),
+        velocity: Vector3::new(20.0, 0.0, 0.0),
+        acceleration: Vector3::new(0.5, 0.2, -0.1),
+        wind: Vector3::new(-3.0, 2.0, 0.0),
+        winch_rate: 0.0,
+    };
+    let mut sim = Simulation::new(params, ship.inputs(), 0.0).expect("simulation");
+    let (mut d_pos, mut d_force): (f64, f64) = (0.0, 0.0);
+    for _ in 0..10 {
+        sim.set_inputs(ship.inputs());
+        sim.step(0.5).expect("step succeeds");
+        ship.advance(0.5);
+        // As a co-simulation master does: read the outputs before setting the next inputs.
+        let before = sim.outputs();
+        let mut fresh = sim.clone();
+        fresh.set_inputs(ship.inputs());
+        let after = fresh.outputs();
+        d_pos = d_pos.max((before.body_position - after.body_position).norm());
+        d_force = d_force.max((before.top_force - after.top_force).norm() / after.top_tension);
+    }
+    println!(
+        "outputs after a step vs at advanced inputs: body {d_pos:.1e} m, top force {d_force:.1e} rel"
+    );
+    // Both sides extrapolate the attachment with constant acceleration over the step; they
+    // differ only by the rounding of that extrapolation (~1e3 m * eps), which the projection
+    // passes on to the nodes and the tension solve amplifies by ~1e3 at most.
+    assert!(
+        d_pos < 1e-9,
+        "body position depends on whether the inputs were refreshed: {d_pos:e} m"
+    );
+    assert!(
+        d_force < 1e-9,
+        "top force depends on whether the inputs were refreshed: {d_force:e}"
+    );
 }

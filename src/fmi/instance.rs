@@ -549,6 +549,7 @@ impl Instance {
     /// Sets several Reals at once: all are checked before any takes effect.
     pub fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> FmiResult {
         let (mut p, mut i) = (self.params, self.inputs);
+        let mut set = Vec::new();
         for (&vr, &x) in vrs.iter().zip(values) {
             let v = Self::expect_type(vr, "Real")?;
             self.settable(v)?;
@@ -564,12 +565,15 @@ impl Instance {
                 Self::check_range(v, x)?;
             }
             let slot = match input_slot(&mut i, v) {
-                Some(slot) => slot,
+                Some(slot) => {
+                    set.push((v, x));
+                    slot
+                }
                 None => real_parameter_slot(&mut p, v).expect("settable() refused the others"),
             };
             *slot = x;
         }
-        self.commit(p, i);
+        self.commit(p, i, &set);
         Ok(Status::Ok)
     }
 
@@ -613,7 +617,7 @@ impl Instance {
                 _ => unreachable!("settable() refused the others"),
             }
         }
-        self.commit(p, self.inputs);
+        self.commit(p, self.inputs, &[]);
         Ok(Status::Ok)
     }
 
@@ -628,11 +632,14 @@ impl Instance {
                 _ => unreachable!("settable() refused the others"),
             }
         }
-        self.commit(p, self.inputs);
+        self.commit(p, self.inputs, &[]);
         Ok(Status::Ok)
     }
 
-    fn commit(&mut self, params: Parameters, inputs: Inputs) {
+    /// Takes checked values into effect. `set` lists the input components the master set;
+    /// after initialization only those replace the simulation's attachment state, while the
+    /// others keep following the motion of the last step.
+    fn commit(&mut self, params: Parameters, inputs: Inputs, set: &[(Vr, f64)]) {
         let changed_params = params != self.params;
         self.params = params;
         self.inputs = inputs;
@@ -647,7 +654,11 @@ impl Instance {
                     if changed_params {
                         sim.set_tunables(&params);
                     }
-                    sim.set_inputs(inputs);
+                    let mut effective = *sim.inputs();
+                    for &(v, x) in set {
+                        *input_slot(&mut effective, v).expect("only inputs are listed") = x;
+                    }
+                    sim.set_inputs(effective);
                 }
             }
         }
@@ -836,8 +847,8 @@ impl Instance {
             wanted.push(v);
         }
         let is_acc = |v: Vr| matches!(v, Vr::AirshipAx | Vr::AirshipAy | Vr::AirshipAz);
-        let base = self.inputs;
         let sim = self.simulation()?;
+        let base = *sim.inputs();
         let shifted = |part: &dyn Fn(Vr) -> bool, eps: f64| {
             let mut inp = base;
             for &(v, dv) in &known {
@@ -848,18 +859,16 @@ impl Instance {
             inp
         };
         let central = |sim: &mut Simulation, part: &dyn Fn(Vr) -> bool| -> [f64; 12] {
-            let (scale, size) = known.iter().filter(|(v, _)| part(*v)).fold(
-                (1.0f64, 0.0f64),
-                |(s, m), &(v, dv)| {
-                    let mut inp = base;
-                    let x = input_slot(&mut inp, v).expect("knowns are inputs").abs();
-                (s.max(x), m.max(dv.abs()))
-                },
-            );
+            // An absolute step of 1e-6 (m, m/s, m/s^2) in the largest component: truncation
+            // O(1e-12) of the third derivative, round-off about 1e-16 |x| / 1e-6.
+            let size = known
+                .iter()
+                .filter(|(v, _)| part(*v))
+                .fold(0.0f64, |m, &(_, dv)| m.max(dv.abs()));
             if size == 0.0 {
                 return [0.0; 12];
             }
-            let eps = 1e-6 * scale / size;
+            let eps = 1e-6 / size;
             let plus = output_vector(&sim.outputs_at(&shifted(part, eps)));
             let minus = output_vector(&sim.outputs_at(&shifted(part, -eps)));
             std::array::from_fn(|k| (plus[k] - minus[k]) / (2.0 * eps))

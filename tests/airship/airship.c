@@ -666,6 +666,9 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                     t, now);
     if (in->m.stop_time_defined && t + h > in->m.stop_time + 1e-9 * fmax(1.0, fabs(in->m.stop_time)))
         return fail(in, "fmi2DoStep: t + h = %.17g s is past stopTime = %.17g s", t + h, in->m.stop_time);
+    if (h / in->m.r[MAX_SUBSTEP] > 1e8)
+        return fail(in, "fmi2DoStep: communicationStepSize = %g s would take more than 1e8 substeps of "
+                    "solver.max_substep = %g s", h, in->m.r[MAX_SUBSTEP]);
     integrate(in->m.r, h);
     in->m.time = t + h;
     return fmi2OK;
