@@ -19,7 +19,18 @@ pub trait System {
     fn project(&mut self, _t: f64, _y: &mut [f64]) {}
     /// Absolute error scale of each component (the error allowed at tolerance 1).
     fn scale(&self, y_scale: &mut [f64]);
+    /// Largest step the method may take from the state of the last evaluation, s (default:
+    /// no limit). Systems with undamped fast oscillations bound it by
+    /// [`STABLE_OMEGA_H`] / omega_max: there the method's amplification on the imaginary
+    /// axis stays below 1, where error control alone lets a tiny mode grow.
+    fn max_step(&self) -> f64 {
+        f64::INFINITY
+    }
 }
+
+/// Largest omega h on the imaginary axis at which Dormand-Prince 5(4) does not amplify:
+/// |R(i y)| < 1 for 0 < y < 0.99 (R(z) = 1 + z + ... + z^5/120 + z^6/600), with a margin.
+pub const STABLE_OMEGA_H: f64 = 0.9;
 
 /// Counters of the work done, for tests and benchmarks.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -197,6 +208,7 @@ impl Dopri5 {
             self.budget -= 1;
             let remaining = t1 - t;
             // Land exactly on t1; stretch by at most 1 % rather than leave a sliver.
+            h = h.min(sys.max_step());
             let last = h >= remaining * 0.99;
             let h_try = if last { remaining } else { h };
             if h_try <= 16.0 * f64::EPSILON * t.abs().max(1.0) {

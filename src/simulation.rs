@@ -218,6 +218,9 @@ impl<const D: usize> System for StepSystem<'_, D> {
         let (pos, vel) = y.split_at_mut(m);
         self.chain.project(&att, pos, vel);
     }
+    fn max_step(&self) -> f64 {
+        crate::integrator::STABLE_OMEGA_H / self.chain.max_frequency()
+    }
     fn scale(&self, s: &mut [f64]) {
         let m = D * self.chain.links();
         s[..m].iter_mut().for_each(|x| *x = self.pos_scale);

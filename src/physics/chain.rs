@@ -448,6 +448,23 @@ impl<const D: usize> Chain<D> {
         }
     }
 
+    /// Upper bound on the chain's highest transverse angular frequency at the last
+    /// evaluation, rad/s: Gershgorin's bound on M^-1 K for the transverse stiffness
+    /// K (T_k / l_k per link), omega^2 <= max_i 2 w_i (|T_i| / l_i + |T_(i+1)| / l_(i+1)).
+    /// It is exact for a uniform chain (4 T / (m l)).
+    pub fn max_frequency(&self) -> f64 {
+        let n = self.links();
+        let mut worst: f64 = 0.0;
+        for i in 1..=n {
+            let mut k = self.ws.tension[i - 1].abs() / self.lengths[i - 1];
+            if i < n {
+                k += self.ws.tension[i].abs() / self.lengths[i];
+            }
+            worst = worst.max(2.0 * self.inv_mass[i] * k);
+        }
+        worst.sqrt()
+    }
+
     /// Smallest link tension of the last evaluation, N.
     pub fn min_tension(&self) -> f64 {
         self.ws

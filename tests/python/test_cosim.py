@@ -321,3 +321,21 @@ def test_many_instances_in_many_threads_match_sequential_runs(make):
         th.join()
     for k in range(8):
         assert np.array_equal(sequential[k], parallel[k]), k
+
+
+def test_zigzag_mode_does_not_grow_in_a_steady_wind(make):
+    # Regression (found coupling with the airship FMU): Dormand-Prince amplifies an undamped
+    # mode at omega h in (0.99, 3.3) (|R(1.4 i)| = 1.0017), and the chain's zig-zag mode
+    # (about 70 rad/s at 100 segments) feels no drag, since drag sees midpoint velocities. With
+    # one internal step per 0.02 s communication step it grew from 1e-9 N to 1.8 N of top
+    # tension in 300 s. The step is now capped at 0.9 / omega_max: the ripple must stay at
+    # round-off. 150 s at the default settings; last 50 s against the first 50 s.
+    t = make()
+    t.initialize(inputs={"airship.z": 3000.0, "wind.vx": 5.0})
+    tension = []
+    for _ in range(7500):
+        t.step(0.02)
+        tension.append(t.get("top.tension")[0])
+    tension = np.array(tension)
+    first, last = np.ptp(tension[:2500]), np.ptp(tension[-2500:])
+    assert last < 1e-6 and last < 10 * max(first, 1e-9), (first, last)
