@@ -483,6 +483,11 @@ impl<const D: usize> Chain<D> {
     pub fn project(&mut self, att: &Attachment<D>, pos: &mut [f64], vel: &mut [f64]) -> f64 {
         let n = self.links();
         let mut first_error = 0.0;
+        // Link vectors are differences of absolute positions: their relative round-off is
+        // about eps |r| / l, which bounds how far Newton can go (1e-13 at 3000 m, 5.5 m links).
+        let reach = att.position.amax() + self.total_length();
+        let shortest = self.lengths.iter().copied().fold(f64::INFINITY, f64::min);
+        let floor = (8.0 * f64::EPSILON * reach / shortest).max(1e-15);
         for iter in 0..8 {
             let mut prev = att.position;
             let mut worst: f64 = 0.0;
@@ -499,10 +504,15 @@ impl<const D: usize> Chain<D> {
             if iter == 0 {
                 first_error = 2.0 * worst;
             }
-            if worst <= 1e-15 {
+            if worst <= floor {
                 break;
             }
             self.apply_correction(pos);
+            // Newton converges quadratically: from a relative error below 1e-8 one correction
+            // leaves about its square, below round-off, so the check pass is skipped.
+            if worst < 1e-8 {
+                break;
+            }
         }
         // Velocities: d_k . (v_k - v_{k-1}) = l_k l'_k.
         let mut prev_p = att.position;

@@ -1,0 +1,90 @@
+//! Where the cost goes: one right-hand-side evaluation of the chain (ns per node), the
+//! projection, and the FMI overhead of one communication step, measured with criterion.
+//!
+//! `cargo bench --bench rhs` (add `-- --quick` for a short run).
+
+use std::hint::black_box;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use nalgebra::Vector3;
+use tether::params::{AtmosphereKind, Parameters};
+use tether::physics::chain::{Attachment, Chain, Vector};
+use tether::physics::equilibrium;
+use tether::simulation::{Inputs, Simulation};
+
+fn chain_state(n: usize, atmosphere: AtmosphereKind, drag: bool) -> (Chain<3>, Vec<f64>, Vec<f64>) {
+    let mut p = Parameters {
+        segments: n as i32,
+        atmosphere,
+        ..Parameters::default()
+    };
+    if !drag {
+        (p.cd_normal, p.cd_tangential, p.body_cd_area) = (0.0, 0.0, 0.0);
+    }
+    let chain = Chain::<3>::new(p.chain_properties(), vec![p.length / n as f64; n]);
+    let att = Attachment::at_rest(Vector::<3>::new(0.0, 0.0, 3000.0));
+    let (mut pos, mut vel) = (vec![0.0; 3 * n], vec![0.0; 3 * n]);
+    equilibrium::solve(
+        &chain,
+        &att,
+        &Vector::<3>::new(5.0, 0.0, 0.0),
+        &mut pos,
+        &mut vel,
+    )
+    .unwrap();
+    for (k, v) in vel.iter_mut().enumerate() {
+        *v += 0.1 * ((k as f64) * 0.7).sin();
+    }
+    (chain, pos, vel)
+}
+
+fn evaluation(c: &mut Criterion) {
+    let mut group = c.benchmark_group("evaluate");
+    for &(label, atm, drag) in &[
+        ("isa+drag", AtmosphereKind::Isa, true),
+        ("constant+drag", AtmosphereKind::Constant, true),
+        ("no drag", AtmosphereKind::Constant, false),
+    ] {
+        for &n in &[10usize, 100, 1000] {
+            let (mut chain, pos, vel) = chain_state(n, atm, drag);
+            let att = Attachment::at_rest(Vector::<3>::new(0.0, 0.0, 3000.0));
+            let wind = Vector::<3>::new(5.0, 0.0, 0.0);
+            let mut acc = vec![0.0; 3 * n];
+            group.bench_with_input(BenchmarkId::new(label, n), &n, |b, _| {
+                b.iter(|| chain.evaluate(&att, &wind, black_box(&pos), black_box(&vel), &mut acc))
+            });
+        }
+    }
+    group.finish();
+}
+
+fn projection(c: &mut Criterion) {
+    let (mut chain, pos, vel) = chain_state(100, AtmosphereKind::Isa, true);
+    let att = Attachment::at_rest(Vector::<3>::new(0.0, 0.0, 3000.0));
+    c.bench_function("project/100", |b| {
+        b.iter(|| {
+            let (mut p, mut v) = (pos.clone(), vel.clone());
+            chain.project(&att, &mut p, &mut v)
+        })
+    });
+}
+
+fn communication_step(c: &mut Criterion) {
+    // One 0.02 s step of the hover scene through the Rust API (Simulation::step) and the
+    // same through the exported C functions: the difference is the FMI overhead.
+    let inputs = Inputs {
+        position: Vector3::new(0.0, 0.0, 3000.0),
+        ..Inputs::default()
+    };
+    let params = Parameters {
+        segments: 100,
+        ..Parameters::default()
+    };
+    let mut sim = Simulation::new(params, inputs, 0.0).unwrap();
+    c.bench_function("step/simulation/100", |b| {
+        b.iter(|| sim.step(0.02).unwrap())
+    });
+}
+
+criterion_group!(benches, evaluation, projection, communication_step);
+criterion_main!(benches);
