@@ -88,6 +88,18 @@ pub struct OutputRates {
     pub min_tension: f64,
 }
 
+/// Moves every node of a flat position vector by `delta` (m).
+fn translate<const D: usize>(pos: &mut [f64], delta: &Vector<D>) {
+    if delta.iter().all(|&d| d == 0.0) {
+        return;
+    }
+    for node in pos.chunks_exact_mut(D) {
+        for (x, d) in node.iter_mut().zip(delta.iter()) {
+            *x += d;
+        }
+    }
+}
+
 /// Maps a 3-D vector into the model's space (planar: (x, z)).
 fn embed<const D: usize>(v: &Vector3<f64>) -> Vector<D> {
     let mut out = Vector::<D>::zeros();
@@ -122,6 +134,9 @@ struct Engine<const D: usize> {
     /// Largest relative link-length error at the end of the last step, against the
     /// attachment motion that step integrated with (the constraint drift left after projection).
     drift: f64,
+    /// The attachment position the state is consistent with (where the last step, or the
+    /// initialization, left it), m.
+    anchor: Vector<D>,
 }
 
 /// Time derivatives of the inputs for the next step (fmi2SetRealInputDerivatives).
@@ -260,6 +275,7 @@ impl<const D: usize> Engine<D> {
             y,
             stepper: Dopri5::new(),
             drift,
+            anchor: att.position,
         })
     }
 
@@ -271,6 +287,7 @@ impl<const D: usize> Engine<D> {
         let wind = embed::<D>(&inputs.wind);
         self.scratch.copy_from_slice(&self.y);
         let (pos, vel) = self.scratch.split_at_mut(m);
+        translate(pos, &(att.position - self.anchor));
         self.chain.project(&att, pos, vel);
         self.chain.evaluate(&att, &wind, pos, vel, &mut self.acc);
         let top = lift(&self.chain.top_force(&att));
@@ -301,6 +318,7 @@ impl<const D: usize> Engine<D> {
         self.scratch.copy_from_slice(&self.y);
         {
             let (pos, vel) = self.scratch.split_at_mut(m);
+            translate(pos, &(att.position - self.anchor));
             self.chain.project(&att, pos, vel);
             self.chain
                 .evaluate(&att, &motion.wind(0.0), pos, vel, &mut self.acc);
@@ -362,9 +380,16 @@ impl<const D: usize> Engine<D> {
     }
 
     /// Projects the state onto the constraints at the attachment `att`.
+    ///
+    /// A mismatch between `att` and the attachment position the state was consistent with
+    /// (an input the master set away from where the last step ended) first moves the whole
+    /// chain with it, so that a jump of any size keeps the chain's shape; the projection
+    /// then only removes drift and takes up the velocity mismatch (an impulse).
     fn project(&mut self, att: &Attachment<D>) {
         let m = D * self.chain.links();
         let (pos, vel) = self.y.split_at_mut(m);
+        translate(pos, &(att.position - self.anchor));
+        self.anchor = att.position;
         self.chain.project(att, pos, vel);
     }
 
@@ -441,6 +466,16 @@ impl<const D: usize> Engine<D> {
             self.chain.set_top(l1, rate, 0.0);
             let att = motion.attachment(tau);
             self.project(&att);
+            if rate == 0.0 && inputs.winch_rate != 0.0 && !winch.at_limit {
+                // The limit was reached exactly at the end of the last step: stop here.
+                let limit = if inputs.winch_rate < 0.0 {
+                    winch.min_length
+                } else {
+                    winch.max_length
+                };
+                self.apply(Event::Limit(limit), &att, &motion.wind(tau), winch);
+                continue;
+            }
             let next = winch.next_event(l1, length, self.chain.links(), rate);
             let (end, event) = match next {
                 Some((dt, event)) if tau + dt.max(0.0) < h => (tau + dt.max(0.0), Some(event)),
@@ -465,6 +500,7 @@ impl<const D: usize> Engine<D> {
                 let att_end = sys.at(reached);
                 let m = D * self.chain.links();
                 self.drift = self.chain.length_error(&att_end, &self.y[..m]);
+                self.anchor = att_end.position;
                 result.map_err(|e| ModelError::StepFailed {
                     time: e.time(),
                     reason: e.to_string(),
@@ -489,6 +525,7 @@ impl<const D: usize> Engine<D> {
         w.f64(self.chain.top_accel());
         w.f64s(&self.y);
         w.f64(self.drift);
+        self.anchor.iter().for_each(|&x| w.f64(x));
         w.f64(self.stepper.next_step);
         w.f64(self.stepper.last_error);
         let s = self.stepper.stats;
@@ -514,6 +551,13 @@ impl<const D: usize> Engine<D> {
         let mut chain = Chain::<D>::new(params.chain_properties(), lengths);
         chain.set_top(chain.lengths()[0], rate, accel);
         let drift = r.f64()?;
+        let mut anchor = Vector::<D>::zeros();
+        for x in anchor.iter_mut() {
+            *x = r.f64()?;
+        }
+        if !anchor.iter().all(|x| x.is_finite()) {
+            return Err("attachment anchor must be finite".into());
+        }
         let mut stepper = Dopri5::new();
         stepper.next_step = r.f64()?;
         stepper.last_error = r.f64()?;
@@ -529,6 +573,7 @@ impl<const D: usize> Engine<D> {
             y,
             stepper,
             drift,
+            anchor,
         })
     }
 }

@@ -72,13 +72,14 @@ fn draggy(linear_density: f64, body_mass: f64, atmosphere: Atmosphere) -> ChainP
     }
 }
 
-/// A random state on the constraint manifold of `chain` (whose first link has rate
-/// `chain.top_rate()`): positions from random link directions, velocities
-/// v_k = v_{k-1} + l'_k e_k + w_k with w_k a random vector normal to e_k.
-fn random_state<const D: usize>(
+/// A state on the constraint manifold of `chain` (whose first link has rate
+/// `chain.top_rate()`) with link directions `dirs`: velocities
+/// v_k = v_{k-1} + l'_k e_k + w_k with w_k a random vector normal to e_k, of size up to `speed`.
+fn state_along<const D: usize>(
     rng: &mut Rng,
     chain: &Chain<D>,
     att: &Attachment<D>,
+    dirs: &[Vector<D>],
     speed: f64,
 ) -> (Vec<f64>, Vec<f64>) {
     let n = chain.links();
@@ -86,7 +87,7 @@ fn random_state<const D: usize>(
     let mut vel = vec![0.0; D * n];
     let (mut r, mut v) = (att.position, att.velocity);
     for k in 0..n {
-        let e = rng.unit::<D>();
+        let e = dirs[k];
         let w = rng.vector::<D>(speed);
         let w = w - e * e.dot(&w);
         let rate = if k == 0 { chain.top_rate() } else { 0.0 };
@@ -96,6 +97,17 @@ fn random_state<const D: usize>(
         vel[D * k..D * k + D].copy_from_slice(v.as_slice());
     }
     (pos, vel)
+}
+
+/// A random state on the constraint manifold with random link directions.
+fn random_state<const D: usize>(
+    rng: &mut Rng,
+    chain: &Chain<D>,
+    att: &Attachment<D>,
+    speed: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let dirs: Vec<Vector<D>> = (0..chain.links()).map(|_| rng.unit::<D>()).collect();
+    state_along(rng, chain, att, &dirs, speed)
 }
 
 /// Largest residuals of the position constraints |r_k - r_{k-1}| = l_k (m) and of the velocity
@@ -273,10 +285,15 @@ fn kane_matches_fast_solver_with_variable_first_link() {
         let flux_err = (chain.forces()[1] - still.forces()[1] - flux)
             .norm()
             .max((flux - flux_analytic).norm());
-        // Same operations on both sides apart from the added term: round-off of f_scale.
+        // Round-off: of the forces (f_scale), and of the flux (mu |l'|/2)(v_exit - v_1), a
+        // difference of velocities of size |v_0| + |l'| + |v_1| with e_1 recovered from node
+        // coordinates of size x (relative error x eps / l_1).
+        let x = att.position.amax() + lengths.iter().sum::<f64>();
+        let flux_scale = 0.5 * mu * rate.abs() * (att.velocity.norm() + rate.abs() + v[0].norm());
+        let flux_bound = 8.0 * EPS * (f_scale + flux_scale * (1.0 + x / lengths[0]));
         assert!(
-            flux_err <= 8.0 * EPS * f_scale.max(1.0),
-            "case {case}: flux force off by {flux_err:e} N (scale {f_scale} N)"
+            flux_err <= flux_bound,
+            "case {case}: flux force off by {flux_err:e} N (bound {flux_bound:e} N)"
         );
         for i in (0..=n).filter(|&i| i != 1) {
             assert_eq!(
@@ -285,7 +302,7 @@ fn kane_matches_fast_solver_with_variable_first_link() {
                 "case {case}: l'_1 changed the force on node {i}"
             );
         }
-        worst_flux = worst_flux.max(flux_err / f_scale.max(1.0));
+        worst_flux = worst_flux.max(flux_err / (f_scale + flux_scale));
 
         // Dense Kane theta'' with the same external forces F_1..F_n (flux included).
         let dense = kane.theta_ddot(&forces, att.acceleration);
@@ -393,8 +410,13 @@ fn check_split<const D: usize>(rng: &mut Rng) -> (f64, f64, f64) {
         let mut chain = Chain::<D>::new(props, lengths.clone());
         let rate = rng.range(0.1, 15.0);
         chain.set_top(l1, rate, 0.0);
+        // At altitude (coordinates up to 3 km) and, for sharper round-off bounds, near the
+        // origin.
         let mut position = rng.vector::<D>(200.0);
         position[D - 1] = rng.range(100.0, 3000.0);
+        if case % 4 >= 2 {
+            position = rng.vector::<D>(1.0);
+        }
         let att = Attachment {
             position,
             velocity: rng.vector::<D>(20.0),
@@ -412,8 +434,16 @@ fn check_split<const D: usize>(rng: &mut Rng) -> (f64, f64, f64) {
 
         // Geometry: the old nodes are untouched (bit for bit), in position and velocity.
         assert_eq!(chain.links(), n + 1);
-        assert_eq!(&new_pos[D..], &pos[..], "case {case}: old node positions moved");
-        assert_eq!(&new_vel[D..], &vel[..], "case {case}: old node velocities changed");
+        assert_eq!(
+            &new_pos[D..],
+            &pos[..],
+            "case {case}: old node positions moved"
+        );
+        assert_eq!(
+            &new_vel[D..],
+            &vel[..],
+            "case {case}: old node velocities changed"
+        );
         // The new node lies on the old link line, at distance `top` from the attachment.
         let x = coordinate_scale(&att, &pos);
         let e = (r1 - att.position).normalize();
@@ -440,28 +470,44 @@ fn check_split<const D: usize>(rng: &mut Rng) -> (f64, f64, f64) {
             "case {case}: deployed length changed by {dl:e} m"
         );
         let dm = (chain.masses().iter().sum::<f64>() - mass_before).abs();
-        assert!(dm <= 4.0 * (n as f64 + 2.0) * EPS * mass_before, "case {case}: mass changed by {dm:e}");
-        assert_eq!(chain.top_rate(), rate, "the split must keep the payout rate");
+        assert!(
+            dm <= 4.0 * (n as f64 + 2.0) * EPS * mass_before,
+            "case {case}: mass changed by {dm:e}"
+        );
+        assert_eq!(
+            chain.top_rate(),
+            rate,
+            "the split must keep the payout rate"
+        );
         // Momentum (node 0's half link moving with the exit velocity included) is conserved
-        // algebraically; its rounding is a few eps of sum m_i |v_i|.
+        // algebraically. Its rounding: a few eps of sum m_i |v_i|, plus that of the exit
+        // velocity's unit vector, which momentum_with_top recovers from node coordinates of
+        // size x, before over l_1 and after over the new top link (x eps / l_min).
         let p_after = chain.momentum_with_top(&att, &new_pos, &new_vel);
+        let l_min = chain
+            .lengths()
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
         let p_scale: f64 = chain.masses()[0] * (att.velocity.norm() + rate)
             + (0..=n)
                 .map(|k| chain.masses()[k + 1] * node::<D>(&new_vel, k).norm())
                 .sum::<f64>();
         let dp = (p_after - p_before).norm() / p_scale;
+        let dp_bound = 16.0 * (n as f64 + 2.0) * EPS * (1.0 + x / l_min);
         assert!(
-            dp <= 16.0 * (n as f64 + 2.0) * EPS,
-            "case {case}: momentum changed by {dp:e} relative"
+            dp <= dp_bound,
+            "case {case}: momentum changed by {dp:e} relative (bound {dp_bound:e})"
         );
-        worst_mom = worst_mom.max(dp);
+        worst_mom = worst_mom.max(dp / (EPS * (1.0 + x / l_min)));
         // The new state satisfies both constraints: link 1 (length `top`) grows at l'_1, link 2
         // (length l_1 - top) is rigid. Positions round at x eps, so a length is off by up to a
         // few x eps; a velocity residual by a few eps times the velocities involved over the
         // link (the unit vector's rounding x eps / l times the speed).
         let (post_p, post_v) = constraint_residuals(&chain, &att, &new_pos, &new_vel);
-        let v_scale = new_vel.iter().fold(att.velocity.amax() + rate, |a, v| a.max(v.abs()));
-        let l_min = chain.lengths().iter().copied().fold(f64::INFINITY, f64::min);
+        let v_scale = new_vel
+            .iter()
+            .fold(att.velocity.amax() + rate, |a, v| a.max(v.abs()));
         let p_bound = 16.0 * x * EPS + pre_p;
         let v_bound = 16.0 * v_scale * (x / l_min) * EPS + pre_v;
         assert!(
@@ -481,8 +527,14 @@ fn check_split<const D: usize>(rng: &mut Rng) -> (f64, f64, f64) {
             first_error <= 32.0 * x * EPS / l_min,
             "case {case}: projection found a relative length error {first_error:e} after split"
         );
-        let moved = pp.iter().zip(&new_pos).fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
-        assert!(moved <= 32.0 * x * EPS, "case {case}: projection moved a node by {moved:e} m");
+        let moved = pp
+            .iter()
+            .zip(&new_pos)
+            .fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
+        assert!(
+            moved <= 32.0 * x * EPS,
+            "case {case}: projection moved a node by {moved:e} m"
+        );
     }
     (worst_mom, worst_p, worst_v)
 }
@@ -495,7 +547,7 @@ fn split_keeps_geometry_length_momentum_and_constraints() {
     let (m2, p2, v2) = check_split::<2>(&mut rng);
     let (m3, p3, v3) = check_split::<3>(&mut rng);
     println!(
-        "split: momentum change rel {:.1e} (planar) {:.1e} (spatial); length residual up to \
+        "split: momentum change up to {:.1} (planar) {:.1} (spatial) eps (1 + x/l_min); length residual up to \
          {:.1} x eps, rate residual up to {:.1} (x eps v / l)",
         m2,
         m3,
@@ -511,8 +563,12 @@ fn split_keeps_geometry_length_momentum_and_constraints() {
 /// Returns the worst relative momentum change across merge + projection, the worst relative
 /// momentum change of the free nodes normal to link 1 across the projection alone, and the
 /// largest relative node displacement by the projection.
-fn check_merge<const D: usize>(rng: &mut Rng) -> (f64, f64, f64) {
-    let (mut worst_dp, mut worst_normal, mut worst_moved): (f64, f64, f64) = (0.0, 0.0, 0.0);
+fn check_merge<const D: usize>(
+    rng: &mut Rng,
+    needed_more: &mut usize,
+    worst_one_call: &mut f64,
+) -> ([f64; 3], f64, f64) {
+    let (mut worst_dp, mut worst_normal, mut worst_moved) = ([0.0f64; 3], 0.0f64, 0.0f64);
     for case in 0..200usize {
         let n = 2 + case % 8;
         let nominal = rng.range(0.5, 8.0);
@@ -533,27 +589,31 @@ fn check_merge<const D: usize>(rng: &mut Rng) -> (f64, f64, f64) {
             velocity: rng.vector::<D>(20.0),
             acceleration: rng.vector::<D>(2.0),
         };
-        // Near-straight chains (the usual case: the top links of a hanging tether) and kinked
-        // ones.
+        // Three families: near-straight (the usual case, the top links of a tensioned
+        // tether), kinked (links 1 and 2 up to 90 degrees apart, the rest anywhere), and
+        // folded (every direction random: node 2 may lie close to the attachment, so the merged
+        // link is far from its length).
         let speed = rng.range(0.0, 10.0);
-        let (pos, vel) = if case % 3 == 0 {
-            let mut p = vec![0.0; D * n];
-            let mut v = vec![0.0; D * n];
-            let e0 = rng.unit::<D>();
-            let (mut r, mut vv) = (att.position, att.velocity);
-            for k in 0..n {
-                let e = (e0 + rng.vector::<D>(0.05)).normalize();
-                let w = rng.vector::<D>(speed);
-                let w = w - e * e.dot(&w);
-                r += e * chain.lengths()[k];
-                vv += e * if k == 0 { rate } else { 0.0 } + w;
-                p[D * k..D * k + D].copy_from_slice(r.as_slice());
-                v[D * k..D * k + D].copy_from_slice(vv.as_slice());
+        let family = case % 3;
+        let dirs: Vec<Vector<D>> = match family {
+            0 => {
+                let e0 = rng.unit::<D>();
+                (0..n)
+                    .map(|_| (e0 + rng.vector::<D>(0.05)).normalize())
+                    .collect()
             }
-            (p, v)
-        } else {
-            random_state(rng, &chain, &att, speed)
+            1 => {
+                let e0 = rng.unit::<D>();
+                let mut d: Vec<Vector<D>> = (0..n).map(|_| rng.unit::<D>()).collect();
+                d[0] = e0;
+                while d[1].dot(&e0) < 0.0 {
+                    d[1] = rng.unit::<D>();
+                }
+                d
+            }
+            _ => (0..n).map(|_| rng.unit::<D>()).collect(),
         };
+        let (pos, vel) = state_along(rng, &chain, &att, &dirs, speed);
         let p_before = chain.momentum_with_top(&att, &pos, &vel);
         let mass_before: f64 = chain.masses().iter().sum();
         let length_before = chain.total_length();
@@ -569,14 +629,35 @@ fn check_merge<const D: usize>(rng: &mut Rng) -> (f64, f64, f64) {
         assert_eq!(&chain.lengths()[1..], &lengths[2..]);
         assert_eq!(chain.top_rate(), rate);
         let dm = (chain.masses().iter().sum::<f64>() - mass_before).abs();
-        assert!(dm <= 4.0 * (n as f64 + 2.0) * EPS * mass_before, "case {case}: mass changed by {dm:e}");
+        assert!(
+            dm <= 4.0 * (n as f64 + 2.0) * EPS * mass_before,
+            "case {case}: mass changed by {dm:e}"
+        );
         let (merged_p, merged_v) = (new_pos.clone(), new_vel.clone());
         let p_merged = chain.momentum(&new_vel);
+        // Simulation projects once after a merge. A folded top can need a second call (one
+        // call is 8 Newton iterations); count those, and allow them only for that family.
+        let mut calls = 1;
         chain.project(&att, &mut new_pos, &mut new_vel);
+        while family == 2 && calls < 4 && chain.length_error(&att, &new_pos) > 1e-12 {
+            let left = chain.length_error(&att, &new_pos);
+            *worst_one_call = worst_one_call.max(left);
+            chain.project(&att, &mut new_pos, &mut new_vel);
+            calls += 1;
+        }
+        if calls > 1 {
+            *needed_more += 1;
+        }
         let x = coordinate_scale(&att, &new_pos);
-        let l_min = chain.lengths().iter().copied().fold(f64::INFINITY, f64::min);
+        let l_min = chain
+            .lengths()
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
         let (res_p, res_v) = constraint_residuals(&chain, &att, &new_pos, &new_vel);
-        let v_scale = new_vel.iter().fold(att.velocity.amax() + rate.abs(), |a, v| a.max(v.abs()));
+        let v_scale = new_vel
+            .iter()
+            .fold(att.velocity.amax() + rate.abs(), |a, v| a.max(v.abs()));
         // After the projection (Newton to 1e-15 relative in the squared lengths, then rounding
         // of coordinates of size x): a few x eps in length, and in rate a few eps times the
         // speeds over the link.
@@ -597,12 +678,15 @@ fn check_merge<const D: usize>(rng: &mut Rng) -> (f64, f64, f64) {
             + (0..n - 1)
                 .map(|k| chain.masses()[k + 1] * node::<D>(&merged_v, k).norm())
                 .sum::<f64>();
-        let normal = (dp_proj - e1 * e1.dot(&dp_proj)).norm() / p_scale;
-        assert!(
-            normal <= 64.0 * n as f64 * EPS * (x / l_min),
-            "case {case}: the projection's impulse has a component {normal:e} normal to link 1"
-        );
-        worst_normal = worst_normal.max(normal);
+        // (Only for one projection call: a second call projects along other directions.)
+        if calls == 1 {
+            let normal = (dp_proj - e1 * e1.dot(&dp_proj)).norm() / p_scale;
+            assert!(
+                normal <= 64.0 * n as f64 * EPS * (x / l_min),
+                "case {case}: the projection's impulse has a component {normal:e} normal to link 1"
+            );
+            worst_normal = worst_normal.max(normal / (EPS * x / l_min));
+        }
         let moved = new_pos
             .iter()
             .zip(&merged_p)
@@ -611,7 +695,7 @@ fn check_merge<const D: usize>(rng: &mut Rng) -> (f64, f64, f64) {
         let p_after = chain.momentum_with_top(&att, &new_pos, &new_vel);
         let dp = (p_after - p_before).norm() / p_scale;
         assert!(dp.is_finite());
-        worst_dp = worst_dp.max(dp);
+        worst_dp[family] = worst_dp[family].max(dp);
     }
     (worst_dp, worst_normal, worst_moved)
 }
@@ -623,14 +707,21 @@ fn check_merge<const D: usize>(rng: &mut Rng) -> (f64, f64, f64) {
 #[test]
 fn merge_keeps_length_exactly_and_projection_restores_constraints() {
     let mut rng = Rng(0x9a70_0003);
-    let (d2, n2, m2) = check_merge::<2>(&mut rng);
-    let (d3, n3, m3) = check_merge::<3>(&mut rng);
+    let (mut needed_more, mut worst_one_call) = (0, 0.0);
+    let (d2, n2, m2) = check_merge::<2>(&mut rng, &mut needed_more, &mut worst_one_call);
+    let (d3, n3, m3) = check_merge::<3>(&mut rng, &mut needed_more, &mut worst_one_call);
     println!(
-        "merge + projection: momentum change up to {:.2e} (planar) {:.2e} (spatial) of sum m|v|; \
-         projection impulse normal to link 1 {:.1e}; nodes moved up to {:.2} (planar) {:.2} \
-         (spatial) of the merged link",
-        d2,
-        d3,
+        "merge + projection: momentum change (of sum m|v|) up to {:.1e} near-straight, {:.1e} \
+         kinked, {:.1e} folded (planar), {:.1e} / {:.1e} / {:.1e} (spatial); projection impulse \
+         normal to link 1 up to {:.1e} eps x / l_min; nodes moved up to {:.2} (planar) {:.2} \
+         (spatial) of the merged link; {needed_more} of 132 folded states needed more than one \
+         projection call (largest relative length error left by one call {worst_one_call:.1e})",
+        d2[0],
+        d2[1],
+        d2[2],
+        d3[0],
+        d3[1],
+        d3[2],
         n2.max(n3),
         m2,
         m3
@@ -652,7 +743,12 @@ fn merges_during_reel_in_report_their_tension_jump() {
         };
         let mut sim = Simulation::new(
             params,
-            inputs(Vector3::new(0.0, 0.0, 1000.0), Vector3::new(8.0, 0.0, 0.0), Vector3::new(0.0, 0.0, 0.0), -1.5),
+            inputs(
+                Vector3::new(0.0, 0.0, 1000.0),
+                Vector3::new(8.0, 0.0, 0.0),
+                Vector3::new(0.0, 0.0, 0.0),
+                -1.5,
+            ),
             0.0,
         )
         .expect("simulation");
@@ -664,8 +760,14 @@ fn merges_during_reel_in_report_their_tension_jump() {
         // 30 m reeled in from 10 links of 5 m: first merge after 2.5 m, then one per 5 m.
         assert_eq!(events, 6, "planar {planar}: {events} merges");
         assert_eq!(sim.node_positions().len(), 4);
-        println!("reel-in at 1.5 m/s while towing at 8 m/s, planar {planar}: {events} merges, largest top-tension jump {:.3} %", 100.0 * jump);
-        assert!(jump < 0.05, "planar {planar}: a merge jumped the top tension by {jump}");
+        println!(
+            "reel-in at 1.5 m/s while towing at 8 m/s, planar {planar}: {events} merges, largest top-tension jump {:.3} %",
+            100.0 * jump
+        );
+        assert!(
+            jump < 0.05,
+            "planar {planar}: a merge jumped the top tension by {jump}"
+        );
     }
 }
 
@@ -692,11 +794,16 @@ fn constant_rate_payout_keeps_top_tension_at_airborne_weight() {
             };
             let mut sim = Simulation::new(
                 params,
-                inputs(Vector3::new(3.0, -2.0, 800.0), Vector3::zeros(), Vector3::zeros(), rate),
+                inputs(
+                    Vector3::new(3.0, -2.0, 800.0),
+                    Vector3::zeros(),
+                    Vector3::zeros(),
+                    rate,
+                ),
                 0.0,
             )
             .expect("simulation");
-            let steps = (10.0 / h as f64).round() as usize;
+            let steps = (10.0f64 / h).round() as usize;
             let (mut events_seen, mut err_at_event): (u64, f64) = (0, 0.0);
             for k in 1..=steps {
                 step_at(&mut sim, rate, h);
@@ -714,7 +821,11 @@ fn constant_rate_payout_keeps_top_tension_at_airborne_weight() {
                 );
                 // Deployed length is the integral of the rate.
                 let expect = params.length + rate * h * k as f64;
-                assert!((o.length - expect).abs() < 1e-9 * expect, "length {} vs {expect}", o.length);
+                assert!(
+                    (o.length - expect).abs() < 1e-9 * expect,
+                    "length {} vs {expect}",
+                    o.length
+                );
                 assert!(o.min_tension > 0.0);
                 let (events, _) = sim.remesh();
                 if events > events_seen {
@@ -727,13 +838,19 @@ fn constant_rate_payout_keeps_top_tension_at_airborne_weight() {
             // Expected count: paying out, l_1 = 5.5 grows to 8.8 (first split at 3.3 m paid
             // out), then a split per 5.5 m; reeling in, l_1 shrinks to 2.75 (first merge at
             // 2.75 m), then one per 5.5 m.
-            let moved = (rate * 10.0f64).abs();
+            // Events strictly inside the run are counted; one that falls on the last
+            // communication point (to round-off) may be applied there or at the start of the
+            // next step.
+            let moved = (rate * h * steps as f64).abs();
             let first = if rate > 0.0 { 3.3 } else { 2.75 };
-            let expected = if moved >= first { 1 + ((moved - first) / 5.5).floor() as u64 } else { 0 };
-            assert_eq!(
-                events, expected,
-                "planar {planar}, rate {rate}: {events} re-meshing events, expected {expected}"
+            let x = (moved - first) / 5.5;
+            let inside = if x >= 0.0 { 1 + x.floor() as u64 } else { 0 };
+            let on_end = (x - x.round()).abs() < 1e-9;
+            assert!(
+                events == inside || (on_end && events + 1 == inside),
+                "planar {planar}, rate {rate}, h {h}: {events} re-meshing events, expected {inside}"
             );
+            assert!(events >= 3, "too few events to test anything: {events}");
             assert!(
                 jump < 1e-6,
                 "planar {planar}, rate {rate}: a re-mesh jumped the top tension by {jump:e}"
@@ -768,7 +885,12 @@ fn deployed_length_is_the_integral_of_the_winch_rate() {
         };
         let mut sim = Simulation::new(
             params,
-            inputs(Vector3::new(0.0, 0.0, 1500.0), Vector3::new(10.0, 0.0, 0.0), Vector3::new(3.0, 1.0, 0.0), 0.0),
+            inputs(
+                Vector3::new(0.0, 0.0, 1500.0),
+                Vector3::new(10.0, 0.0, 0.0),
+                Vector3::new(3.0, 1.0, 0.0),
+                0.0,
+            ),
             0.0,
         )
         .expect("simulation");
@@ -811,7 +933,10 @@ fn deployed_length_is_the_integral_of_the_winch_rate() {
             worst_bound = bound;
         }
         let (events, _) = sim.remesh();
-        assert!(splits_seen >= 3 && merges_seen >= 3, "{splits_seen} splits, {merges_seen} merges");
+        assert!(
+            splits_seen >= 3 && merges_seen >= 3,
+            "{splits_seen} splits, {merges_seen} merges"
+        );
         assert!(events as usize >= splits_seen + merges_seen);
         println!(
             "length integral, planar {planar}: {events} events ({splits_seen} net splits, {merges_seen} \
@@ -839,58 +964,95 @@ fn winch_limits_stop_the_winch_and_warn_once_per_episode() {
         };
         let mut sim = Simulation::new(
             params,
-            inputs(Vector3::new(0.0, 0.0, 1000.0), Vector3::new(5.0, 0.0, 0.0), Vector3::new(2.0, 0.0, 0.0), 0.0),
+            inputs(
+                Vector3::new(0.0, 0.0, 1000.0),
+                Vector3::new(5.0, 0.0, 0.0),
+                Vector3::new(2.0, 0.0, 0.0),
+                0.0,
+            ),
             0.0,
         )
         .expect("simulation");
         let h = 0.1;
         let mut limit_notices: Vec<String> = Vec::new();
         // Runs `steps` steps at `rate`, returns the lengths, and collects limit notices.
-        let mut run = |sim: &mut Simulation, rate: f64, steps: usize, notes: &mut Vec<String>| {
+        let run = |sim: &mut Simulation, rate: f64, steps: usize, notes: &mut Vec<String>| {
             let mut lengths = Vec::new();
             for _ in 0..steps {
                 step_at(sim, rate, h);
                 let o = sim.outputs();
                 assert!(all_finite(&o));
                 lengths.push(o.length);
-                notes.extend(sim.take_notices().into_iter().filter(|m| is_limit_notice(m)));
+                notes.extend(
+                    sim.take_notices()
+                        .into_iter()
+                        .filter(|m| is_limit_notice(m)),
+                );
             }
             lengths
         };
         // Limits land to round-off of the re-summed lengths.
         let at = |l: f64, limit: f64| (l - limit).abs() <= 16.0 * EPS * limit;
 
-        // Reel in 3 m/s: 30 m in 10 s; run 15 s.
-        let l = run(&mut sim, -3.0, 150, &mut limit_notices);
-        assert!(l.iter().all(|&x| x >= 20.0 - 1e-12), "went below min_length: {:?}", l.iter().fold(f64::INFINITY, |a, &b| a.min(b)));
-        let first_at = l.iter().position(|&x| at(x, 20.0)).expect("reached min_length");
-        assert_eq!(first_at, 99, "min_length reached at step {first_at}, expected at 10 s");
-        assert!(l[first_at..].iter().all(|&x| at(x, 20.0)), "the winch went on after the limit");
+        // 3.3 m/s: the limits fall inside steps (reaching one exactly at a communication
+        // point is the next test).
+        let r = 3.3;
+        // Reel in: 30 m in 9.09 s, inside the 91st step; run 15 s.
+        let l = run(&mut sim, -r, 150, &mut limit_notices);
+        assert!(
+            l.iter().all(|&x| x >= 20.0 * (1.0 - 1e-15)),
+            "went below min_length: {}",
+            l.iter().fold(f64::INFINITY, |a, &b| a.min(b))
+        );
+        let first_at = l
+            .iter()
+            .position(|&x| at(x, 20.0))
+            .expect("reached min_length");
+        assert_eq!(
+            first_at, 90,
+            "min_length reached in step {first_at}, expected at 9.09 s"
+        );
+        assert!(
+            l[first_at..].iter().all(|&x| x == l[first_at]),
+            "the winch went on after the limit"
+        );
         assert_eq!(limit_notices.len(), 1, "planar {planar}: {limit_notices:?}");
         assert!(limit_notices[0].contains("20 m"), "{}", limit_notices[0]);
         // Still asking to reel in: no new warning.
-        run(&mut sim, -3.0, 20, &mut limit_notices);
+        run(&mut sim, -r, 20, &mut limit_notices);
         assert_eq!(limit_notices.len(), 1);
         // Reverse: pays out from the first step on.
-        let l = run(&mut sim, 3.0, 1, &mut limit_notices);
-        assert!((l[0] - 20.3).abs() < 1e-9, "reversal from min_length: length {}", l[0]);
-        // Pay out to the upper limit (59.7 m more in 19.9 s) and beyond.
-        let l = run(&mut sim, 3.0, 250, &mut limit_notices);
+        let l = run(&mut sim, r, 1, &mut limit_notices);
+        assert!(
+            (l[0] - 20.33).abs() < 1e-9,
+            "reversal from min_length: length {}",
+            l[0]
+        );
+        // Pay out to the upper limit (59.67 m more in 18.08 s) and beyond.
+        let l = run(&mut sim, r, 250, &mut limit_notices);
         assert!(l.iter().all(|&x| x <= 80.0 * (1.0 + 1e-15)));
-        let first_at = l.iter().position(|&x| at(x, 80.0)).expect("reached max_length");
-        assert_eq!(first_at, 198, "max_length reached at step {first_at}");
-        assert!(l[first_at..].iter().all(|&x| at(x, 80.0)));
+        let first_at = l
+            .iter()
+            .position(|&x| at(x, 80.0))
+            .expect("reached max_length");
+        assert_eq!(first_at, 180, "max_length reached in step {first_at}");
+        assert!(l[first_at..].iter().all(|&x| x == l[first_at]));
         assert_eq!(limit_notices.len(), 2, "planar {planar}: {limit_notices:?}");
         assert!(limit_notices[1].contains("80 m"), "{}", limit_notices[1]);
         // Reverse and reel in to min_length again: a new episode, a new warning.
-        let l = run(&mut sim, -3.0, 1, &mut limit_notices);
-        assert!((l[0] - 79.7).abs() < 1e-9, "reversal from max_length: length {}", l[0]);
-        let l = run(&mut sim, -3.0, 250, &mut limit_notices);
+        let l = run(&mut sim, -r, 1, &mut limit_notices);
+        assert!(
+            (l[0] - 79.67).abs() < 1e-9,
+            "reversal from max_length: length {}",
+            l[0]
+        );
+        let l = run(&mut sim, -r, 250, &mut limit_notices);
         assert!(at(*l.last().unwrap(), 20.0));
         assert_eq!(limit_notices.len(), 3, "planar {planar}: {limit_notices:?}");
         assert!(limit_notices[2].contains("20 m"));
         // And the upper limit once more.
-        run(&mut sim, 3.0, 250, &mut limit_notices);
+        let l = run(&mut sim, r, 250, &mut limit_notices);
+        assert!(at(*l.last().unwrap(), 80.0));
         assert_eq!(limit_notices.len(), 4, "planar {planar}: {limit_notices:?}");
         assert!(limit_notices[3].contains("80 m"));
         let (events, jump) = sim.remesh();
@@ -898,6 +1060,50 @@ fn winch_limits_stop_the_winch_and_warn_once_per_episode() {
             "limits, planar {planar}: 4 limit episodes, 4 warnings, {events} re-mesh events, \
              largest jump {:.3} %",
             100.0 * jump
+        );
+    }
+}
+
+/// A limit reached exactly at a communication point (here 30 m at 3 m/s in ten 1 s steps)
+/// must stop the winch with the same warning, and land the length on the limit.
+///
+/// Regression: a limit reached within round-off at the end of a step used to stop the winch
+/// silently (the next step saw an effective rate of 0 and never applied the Limit event).
+#[test]
+fn limit_reached_at_a_communication_point_warns() {
+    for (rate, limit) in [(-3.0, 20.0), (3.0, 80.0)] {
+        let params = Parameters {
+            segments: 10,
+            length: 50.0,
+            min_length: 20.0,
+            max_length: 80.0,
+            ..Parameters::default()
+        };
+        let mut sim = Simulation::new(
+            params,
+            inputs(
+                Vector3::new(0.0, 0.0, 1000.0),
+                Vector3::zeros(),
+                Vector3::zeros(),
+                rate,
+            ),
+            0.0,
+        )
+        .expect("simulation");
+        let mut notices = Vec::new();
+        for _ in 0..15 {
+            step_at(&mut sim, rate, 1.0);
+            notices.extend(sim.take_notices());
+        }
+        let length = sim.outputs().length;
+        assert!(
+            (length - limit).abs() <= 16.0 * EPS * limit,
+            "rate {rate}: length {length} after the limit {limit}"
+        );
+        let stops = notices.iter().filter(|m| is_limit_notice(m)).count();
+        assert_eq!(
+            stops, 1,
+            "rate {rate}: {stops} 'winch stopped' warnings at the {limit} m limit: {notices:?}"
         );
     }
 }
@@ -912,46 +1118,66 @@ fn winch_limits_stop_the_winch_and_warn_once_per_episode() {
 #[test]
 fn extreme_rates_stay_finite_and_slack_warns_once_per_episode() {
     for planar in [false, true] {
-        // Reel-in: 99 m at 50 m/s in 1.98 s.
+        // Reel-in: 99 m at 50 m/s in 1.98 s. Steps of 0.025 s keep the limits inside steps
+        // (see `limit_reached_at_a_communication_point_warns`).
+        let h = 0.025;
         let params = Parameters {
             segments: 20,
             length: 100.0,
             planar,
             min_length: 1.0,
-            max_length: 400.0,
+            max_length: 401.0,
             ..Parameters::default()
         };
-        let start = inputs(Vector3::new(0.0, 0.0, 2000.0), Vector3::new(10.0, 0.0, 0.0), Vector3::new(4.0, 2.0, 0.0), 0.0);
+        let start = inputs(
+            Vector3::new(0.0, 0.0, 2000.0),
+            Vector3::new(10.0, 0.0, 0.0),
+            Vector3::new(4.0, 2.0, 0.0),
+            0.0,
+        );
         let mut sim = Simulation::new(params, start, 0.0).expect("simulation");
         let mut limit = 0;
-        for _ in 0..150 {
-            step_at(&mut sim, -50.0, 0.02);
+        for _ in 0..120 {
+            step_at(&mut sim, -50.0, h);
             let o = sim.outputs();
             assert!(all_finite(&o), "reel-in at t = {}: {o:?}", sim.time());
-            limit += sim.take_notices().iter().filter(|m| is_limit_notice(m)).count();
+            limit += sim
+                .take_notices()
+                .iter()
+                .filter(|m| is_limit_notice(m))
+                .count();
         }
         let o = sim.outputs();
-        assert!((o.length - 1.0).abs() <= 4.0 * EPS, "final length {}", o.length);
+        assert!(
+            (o.length - 1.0).abs() <= 4.0 * EPS,
+            "final length {}",
+            o.length
+        );
         assert_eq!(sim.node_positions().len(), 1, "one link left at 1 m");
         assert_eq!(limit, 1, "min_length warnings");
         // 20 links of 5 m: 19 merges (the first after 2.5 m, then one per 5 m).
         assert_eq!(sim.remesh().0, 19);
         let body_distance = (o.body_position - sim.inputs().position).norm();
-        assert!((body_distance - 1.0).abs() < 1e-9, "body at {body_distance} m from the attachment");
+        assert!(
+            (body_distance - 1.0).abs() < 1e-9,
+            "body at {body_distance} m from the attachment"
+        );
         println!(
             "reel-in at 50 m/s, planar {planar}: 1 m reached, {:?}, remesh {:?}",
             sim.stats(),
             sim.remesh()
         );
 
-        // Payout at 50 m/s from 100 m, on to the 400 m limit (6 s), then held there.
+        // Payout at 50 m/s from 100 m for 8 s (the 401 m limit after 6.02 s), reel in 2 s at
+        // 17 m/s, pay out 2 s at 50 m/s (the limit again after 0.68 s).
         let mut sim = Simulation::new(params, start, 0.0).expect("simulation");
-        let (mut episodes, mut slack_notes, mut was_slack, mut min_seen) = (0, 0, false, f64::INFINITY);
-        // 8 s at 50 m/s (the limit after 6 s), reel in 2 s at 20 m/s, pay out 2 s at 50 m/s.
-        let schedule: [(f64, usize); 3] = [(50.0, 400), (-20.0, 100), (50.0, 100)];
+        let (mut episodes, mut slack_notes, mut was_slack, mut min_seen) =
+            (0, 0, false, f64::INFINITY);
+        let mut limit = 0;
+        let schedule: [(f64, usize); 3] = [(50.0, 320), (-17.0, 80), (50.0, 80)];
         for &(rate, steps) in &schedule {
             for _ in 0..steps {
-                step_at(&mut sim, rate, 0.02);
+                step_at(&mut sim, rate, h);
                 let o = sim.outputs();
                 assert!(all_finite(&o), "payout at t = {}: {o:?}", sim.time());
                 let slack = o.min_tension < 0.0;
@@ -960,17 +1186,27 @@ fn extreme_rates_stay_finite_and_slack_warns_once_per_episode() {
                 }
                 was_slack = slack;
                 min_seen = min_seen.min(o.min_tension);
-                slack_notes += sim.take_notices().iter().filter(|m| is_slack_notice(m)).count();
+                let notes = sim.take_notices();
+                slack_notes += notes.iter().filter(|m| is_slack_notice(m)).count();
+                limit += notes.iter().filter(|m| is_limit_notice(m)).count();
             }
         }
-        assert!(min_seen < 0.0, "the body followed a 50 m/s payout from rest? min tension {min_seen}");
+        assert_eq!(limit, 2, "planar {planar}: max_length warnings");
+        assert!(
+            min_seen < 0.0,
+            "the body followed a 50 m/s payout from rest? min tension {min_seen}"
+        );
         assert!(episodes >= 1);
         assert_eq!(
             slack_notes, episodes,
             "planar {planar}: {slack_notes} slack notices for {episodes} episodes"
         );
         let o = sim.outputs();
-        assert!((o.length - 400.0).abs() <= 16.0 * EPS * 400.0, "length {}", o.length);
+        assert!(
+            (o.length - 401.0).abs() <= 16.0 * EPS * 401.0,
+            "length {}",
+            o.length
+        );
         println!(
             "payout at 50 m/s, planar {planar}: min tension {min_seen:.1} N, {episodes} slack \
              episodes with {slack_notes} notices, {:?}, remesh {:?}",
@@ -993,7 +1229,12 @@ fn observe(sim: &mut Simulation) -> (Vec<u64>, (u64, u64), Vec<u64>, u64) {
         .iter()
         .flat_map(|r| r.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
         .collect();
-    (bits(&o), (events, jump.to_bits()), nodes, sim.stats().evaluations)
+    (
+        bits(&o),
+        (events, jump.to_bits()),
+        nodes,
+        sim.stats().evaluations,
+    )
 }
 
 fn encode(sim: &Simulation) -> Vec<u8> {
@@ -1020,13 +1261,25 @@ fn state_restore_across_remeshing_is_bit_identical() {
             planar,
             ..Parameters::default()
         };
-        let start = inputs(Vector3::new(0.0, 0.0, 1200.0), Vector3::new(6.0, 0.0, 0.0), Vector3::new(2.0, -1.0, 0.0), 2.0);
+        let start = inputs(
+            Vector3::new(0.0, 0.0, 1200.0),
+            Vector3::new(6.0, 0.0, 0.0),
+            Vector3::new(2.0, -1.0, 0.0),
+            2.0,
+        );
         // Payout at 2 m/s splits first at t = 1.65 s; h = 0.55 puts it at a step end, then
-        // 0.1 steps put later events inside steps. The schedule reverses to reel in (merges).
-        let schedule: Vec<(f64, f64)> = (0..80)
+        // 0.1 steps put later events inside steps (2 splits by 5.35 s). The schedule then
+        // stops the winch for 0.5 s and reels in at 4 m/s for 5.5 s (22 m: 4 merges).
+        let schedule: Vec<(f64, f64)> = (0..100)
             .map(|k| {
                 let h = if k < 3 { 0.55 } else { 0.1 };
-                let rate = if k < 40 { 2.0 } else if k < 45 { 0.0 } else { -4.0 };
+                let rate = if k < 40 {
+                    2.0
+                } else if k < 45 {
+                    0.0
+                } else {
+                    -4.0
+                };
                 (rate, h)
             })
             .collect();
@@ -1042,20 +1295,33 @@ fn state_restore_across_remeshing_is_bit_identical() {
             assert_eq!(encode(&decoded), bytes, "encode(decode(s)) differs from s");
             let mut runs = [sim, cloned, decoded];
             let mut records: Vec<Vec<_>> = vec![Vec::new(); 3];
+            let (mut splits, mut merges) = (0, 0);
             for (sim, record) in runs.iter_mut().zip(records.iter_mut()) {
+                let mut links = sim.node_positions().len();
                 for &(rate, h) in &schedule[save_after..] {
                     step_at(sim, rate, h);
                     record.push(observe(sim));
+                    let now = sim.node_positions().len();
+                    splits += now.saturating_sub(links);
+                    merges += links.saturating_sub(now);
+                    links = now;
                 }
             }
             let (events, _) = runs[0].remesh();
+            // Counted over the three runs.
             assert!(
-                events >= events_at_save + 6,
-                "only {} re-meshing events after the save",
-                events - events_at_save
+                splits >= 3 * 2 && merges >= 3 * 4,
+                "planar {planar}: {splits} splits and {merges} merges over the three runs"
             );
-            assert_eq!(records[0], records[1], "planar {planar}: the clone diverged");
-            assert_eq!(records[0], records[2], "planar {planar}: the decoded state diverged");
+            assert_eq!(events - events_at_save, (splits + merges) as u64 / 3);
+            assert_eq!(
+                records[0], records[1],
+                "planar {planar}: the clone diverged"
+            );
+            assert_eq!(
+                records[0], records[2],
+                "planar {planar}: the decoded state diverged"
+            );
             assert_eq!(encode(&runs[0]), encode(&runs[2]));
             println!(
                 "state restore, planar {planar}, saved at t = {:.2} s with {events_at_save} events: \

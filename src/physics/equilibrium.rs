@@ -72,9 +72,11 @@ pub fn solve<const D: usize>(
     let g = chain.gravity();
     let v_rel = wind - att.velocity;
     // Start from the straight-down shape for the densities.
-    let mut z: Vec<f64> = (0..=n)
-        .map(|i| att.position[D - 1] - chain.lengths()[..i].iter().sum::<f64>())
-        .collect();
+    let mut z = Vec::with_capacity(n + 1);
+    z.push(att.position[D - 1]);
+    for l in chain.lengths() {
+        z.push(z[z.len() - 1] - l);
+    }
     let mut dirs = vec![-up::<D>(); n];
     let sweeps = if p.atmosphere.is_uniform() || p.drag_free() {
         1
