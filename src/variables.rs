@@ -260,6 +260,28 @@ const fn parameter(
     }
 }
 
+const fn local(
+    vr: Vr,
+    name: &'static str,
+    ty: Type,
+    variability: V,
+    description: &'static str,
+) -> Variable {
+    Variable {
+        vr,
+        name,
+        ty,
+        causality: C::Local,
+        variability,
+        initial: Some(Initial::Calculated),
+        unit: None,
+        min: None,
+        max: None,
+        description,
+        depends_on: &[],
+    }
+}
+
 /// Every variable, indexed by value reference.
 pub const VARIABLES: &[Variable] = &[
     input(
@@ -563,32 +585,20 @@ pub const VARIABLES: &[Variable] = &[
         description: "restrict the tether to the x-z plane (the paper's model)",
         depends_on: &[],
     },
-    Variable {
-        vr: Vr::SolverEvaluations,
-        name: "solver.evaluations",
-        ty: Type::Integer,
-        causality: C::Local,
-        variability: V::Discrete,
-        initial: Some(Initial::Calculated),
-        unit: None,
-        min: None,
-        max: None,
-        description: "right-hand-side evaluations since initialization (saturates at 2^31-1)",
-        depends_on: &[],
-    },
-    Variable {
-        vr: Vr::SolverLengthError,
-        name: "solver.length_error",
-        ty: Type::Real,
-        causality: C::Local,
-        variability: V::Continuous,
-        initial: Some(Initial::Calculated),
-        unit: None,
-        min: None,
-        max: None,
-        description: "largest relative link-length error of the state (constraint drift)",
-        depends_on: &[],
-    },
+    local(
+        Vr::SolverEvaluations,
+        "solver.evaluations",
+        Type::Integer,
+        V::Discrete,
+        "right-hand-side evaluations since initialization (saturates at 2^31-1)",
+    ),
+    local(
+        Vr::SolverLengthError,
+        "solver.length_error",
+        Type::Real,
+        V::Continuous,
+        "largest relative link-length error of the state (constraint drift)",
+    ),
     parameter(
         Vr::WinchMinLength,
         "winch.min_length",
@@ -607,32 +617,20 @@ pub const VARIABLES: &[Variable] = &[
         1e6,
         "deployed length at which payout stops (with one warning)",
     ),
-    Variable {
-        vr: Vr::WinchRemeshEvents,
-        name: "winch.remesh_events",
-        ty: Type::Integer,
-        causality: C::Local,
-        variability: V::Discrete,
-        initial: Some(Initial::Calculated),
-        unit: None,
-        min: None,
-        max: None,
-        description: "splits and merges of the first segment so far",
-        depends_on: &[],
-    },
-    Variable {
-        vr: Vr::WinchRemeshJump,
-        name: "winch.remesh_jump",
-        ty: Type::Real,
-        causality: C::Local,
-        variability: V::Continuous,
-        initial: Some(Initial::Calculated),
-        unit: None,
-        min: None,
-        max: None,
-        description: "largest relative jump in top tension caused by a split or merge so far",
-        depends_on: &[],
-    },
+    local(
+        Vr::WinchRemeshEvents,
+        "winch.remesh_events",
+        Type::Integer,
+        V::Discrete,
+        "splits and merges of the first segment so far",
+    ),
+    local(
+        Vr::WinchRemeshJump,
+        "winch.remesh_jump",
+        Type::Real,
+        V::Continuous,
+        "largest relative jump in top tension caused by a split or merge so far",
+    ),
     Variable {
         vr: Vr::SolverMaxSteps,
         name: "solver.max_steps",
