@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{e974269f-31cb-389a-f4b7-f624b85b0327}" description="Finite-segment tether with an end body (rigid links, lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{ead3c634-0ccc-6f9b-bb03-cf9d27d8cb74}" description="Finite-segment tether with an end body (rigid links, lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tether" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -52,43 +52,43 @@
   <DefaultExperiment startTime="0" stopTime="600" tolerance="1e-6" stepSize="0.02"/>
   <ModelVariables>
     <ScalarVariable name="airship.x" valueReference="0" description="attachment point position, x" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" min="-10000000.0" max="10000000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="airship.y" valueReference="1" description="attachment point position, y" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" min="-10000000.0" max="10000000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="airship.z" valueReference="2" description="attachment point altitude above mean sea level" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" min="-10000000.0" max="10000000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="airship.vx" valueReference="3" description="attachment point velocity, x" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="airship.vy" valueReference="4" description="attachment point velocity, y" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="airship.vz" valueReference="5" description="attachment point velocity, z" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="airship.ax" valueReference="6" description="attachment point acceleration, x" causality="input" variability="continuous">
-      <Real unit="m/s2" start="0.0"/>
+      <Real unit="m/s2" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="airship.ay" valueReference="7" description="attachment point acceleration, y" causality="input" variability="continuous">
-      <Real unit="m/s2" start="0.0"/>
+      <Real unit="m/s2" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="airship.az" valueReference="8" description="attachment point acceleration, z" causality="input" variability="continuous">
-      <Real unit="m/s2" start="0.0"/>
+      <Real unit="m/s2" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="wind.vx" valueReference="9" description="uniform wind (air velocity), x" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="wind.vy" valueReference="10" description="uniform wind (air velocity), y" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="wind.vz" valueReference="11" description="uniform wind (air velocity), z" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="winch.rate" valueReference="12" description="payout speed, &gt; 0 pays out, &lt; 0 reels in" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="body.x" valueReference="13" description="end body position, x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>

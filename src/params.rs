@@ -164,7 +164,9 @@ impl Parameters {
         w.u64(self.max_steps as u64);
     }
 
-    /// Reads parameters back from a serialized FMU state, checking them.
+    /// Reads parameters back from a serialized FMU state, checking each value's range (not
+    /// their consistency: before initialization an instance may hold an inconsistent set,
+    /// which fmi2ExitInitializationMode refuses).
     pub fn decode(r: &mut ByteReader) -> Result<Self, String> {
         let segments = r.u64()?;
         if !(1..=MAX_SEGMENTS as u64).contains(&segments) {
@@ -214,7 +216,6 @@ impl Parameters {
         if x.iter().any(|&v| v < 0.0) || p.length <= 0.0 || !(1e-12..=1e-2).contains(&p.tolerance) {
             return Err("a parameter is out of its range".into());
         }
-        p.check_consistency().map_err(|e| e.to_string())?;
         Ok(p)
     }
 }

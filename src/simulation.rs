@@ -738,6 +738,7 @@ impl Simulation {
     /// Reads a simulation back from a serialized FMU state, checking every value.
     pub fn decode(r: &mut ByteReader) -> Result<Self, String> {
         let params = Parameters::decode(r)?;
+        params.check_consistency().map_err(|e| e.to_string())?;
         let time = r.f64()?;
         if !time.is_finite() {
             return Err("time must be finite".into());

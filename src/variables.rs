@@ -193,12 +193,25 @@ const ALL_INPUTS: &[Vr] = &[
     Vr::WinchRate,
 ];
 
+/// Input bounds: far beyond any airship, tight enough that link vectors of centimetres keep
+/// their precision as differences of absolute positions (ulp(1e7 m) = 2e-9 m).
+const POSITION_BOUND: f64 = 1e7;
+/// Velocity bound for airship and wind, m/s.
+const VELOCITY_BOUND: f64 = 1e4;
+/// Acceleration bound, m/s^2 (about 1000 g).
+const ACCELERATION_BOUND: f64 = 1e4;
+
 const fn input(
     vr: Vr,
     name: &'static str,
     unit: &'static str,
     description: &'static str,
 ) -> Variable {
+    let bound = match unit.as_bytes() {
+        b"m" => POSITION_BOUND,
+        b"m/s" => VELOCITY_BOUND,
+        _ => ACCELERATION_BOUND,
+    };
     Variable {
         vr,
         name,
@@ -207,8 +220,8 @@ const fn input(
         variability: V::Continuous,
         initial: None,
         unit: Some(unit),
-        min: None,
-        max: None,
+        min: Some(-bound),
+        max: Some(bound),
         description,
         depends_on: &[],
     }

@@ -553,17 +553,14 @@ impl Instance {
         for (&vr, &x) in vrs.iter().zip(values) {
             let v = Self::expect_type(vr, "Real")?;
             self.settable(v)?;
-            if v.info().causality == Causality::Input {
-                if !x.is_finite() {
-                    return Err(ModelError::NonFiniteInput {
-                        name: v.info().name,
-                        value: x,
-                    }
-                    .into());
+            if v.info().causality == Causality::Input && !x.is_finite() {
+                return Err(ModelError::NonFiniteInput {
+                    name: v.info().name,
+                    value: x,
                 }
-            } else {
-                Self::check_range(v, x)?;
+                .into());
             }
+            Self::check_range(v, x)?;
             let slot = match input_slot(&mut i, v) {
                 Some(slot) => {
                     set.push((v, x));

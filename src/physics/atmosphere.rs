@@ -2,8 +2,9 @@
 //!
 //! The ISA is a piecewise model in geopotential altitude: in each layer the temperature is
 //! linear, and the pressure follows from hydrostatics with the ideal-gas law. Altitudes below
-//! -5 km are clamped to -5 km (the standard's lower bound); above 86 km geometric the top layer
-//! is extrapolated, which keeps the density positive and monotone but is outside the standard.
+//! -5 km are clamped to -5 km (the standard's lower bound); above 86 km geometric the
+//! atmosphere continues isothermal at 186.946 K, which keeps the density positive and monotone
+//! but is outside the standard.
 
 /// Sea-level gravitational acceleration used by the standard, m/s^2.
 const G0: f64 = 9.80665;
@@ -21,8 +22,11 @@ struct Layer {
     p_base: f64,
 }
 
-/// The seven layers of ISA-1976 below 84.852 km geopotential (86 km geometric).
-const LAYERS: [Layer; 7] = [
+/// The seven layers of ISA-1976 below 84.852 km geopotential (86 km geometric), and above
+/// them an isothermal continuation at the standard's 86 km temperature (outside the standard:
+/// it keeps the density positive and falling, where extrapolating the last lapse rate would
+/// reach 0 K at 178 km).
+const LAYERS: [Layer; 8] = [
     Layer {
         h_base: 0.0,
         lapse: -0.0065,
@@ -64,6 +68,12 @@ const LAYERS: [Layer; 7] = [
         lapse: -0.002,
         t_base: 214.65,
         p_base: 3.956_420,
+    },
+    Layer {
+        h_base: 84_852.0,
+        lapse: 0.0,
+        t_base: 186.946,
+        p_base: 0.373_383_549_580_26,
     },
 ];
 
