@@ -468,8 +468,12 @@ def main():
     print(f"re-timing {len(picks)} points one at a time")
     t0 = time.time()
     for r in sorted(picks.values(), key=lambda r: (r["scene"], r["n"], -r["tol"])):
-        q = run_point(dict(scene=r["scene"], n=r["n"], tol=r["tol"], stop=r["stop"],
-                           kind="retime"))
+        q = None
+        for _ in range(P["options_repeats"]):  # best of the repeats: noise only adds
+            x = run_point(dict(scene=r["scene"], n=r["n"], tol=r["tol"], stop=r["stop"],
+                               kind="retime"))
+            if q is None or (x["status"] == "ok" and x["cpu"] < q["cpu"]):
+                q = x
         r["cpu_alone"] = per_s(q, "cpu") if q["status"] == "ok" else np.nan
         q["body_err"], q["tension_err"] = errors(q, refs[r["scene"]])
         retimed.append(q)
@@ -795,7 +799,8 @@ def write_outputs(D):
     md.append(table(["scene"] + [a for _, a in accs], rows))
     md.append(f"\nAccuracy is against the {nref}-segment reference; it cannot be better than "
               "the reference's own convergence (tables above). CPU figures here are the "
-              "points timed again one at a time after the grid" + inflation(D) + ". Points "
+              "points timed again one at a time after the grid, best of "
+              f"{P['options_repeats']}" + inflation(D) + ". Points "
               "within 10 % of the cheapest CPU count as equal; the fewest evaluations, then "
               "the loosest tolerance, wins.\n")
 
