@@ -174,7 +174,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             None => return refuse("fmuGUID is a null pointer".into()),
         }
         let resources = string(fmuResourceLocation).unwrap_or_default();
-        let instance = Instance::new(name, resources, logger);
+        let instance = Instance::new(name, expected, resources, logger);
         instance.logger.event("fmi2Instantiate: instance created");
         Box::into_raw(Box::new(instance))
     });
@@ -516,7 +516,9 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
         let address = live_state(inst, FMUstate)?;
         let out = slice_mut(size, 1, "size")?;
         // SAFETY: checked above to be a live Snapshot of this instance.
-        out[0] = unsafe { &*(address as *const Snapshot) }.serialize().len();
+        out[0] = unsafe { &*(address as *const Snapshot) }
+            .serialize(&inst.guid)
+            .len();
         Ok(Status::Ok)
     })
 }
@@ -535,7 +537,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     with_instance(c, "fmi2SerializeFMUstate", mask::FMU_STATE, |inst| {
         let address = live_state(inst, FMUstate)?;
         // SAFETY: checked above to be a live Snapshot of this instance.
-        let bytes = unsafe { &*(address as *const Snapshot) }.serialize();
+        let bytes = unsafe { &*(address as *const Snapshot) }.serialize(&inst.guid);
         if size != bytes.len() {
             return Err(Failure::error(format!(
                 "size = {size} bytes, but the serialized state has {} (ask fmi2SerializedFMUstateSize)",
@@ -563,7 +565,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     with_instance(c, "fmi2DeSerializeFMUstate", mask::FMU_STATE, |inst| {
         let bytes = slice(serializedState as *const u8, size, "serializedState[]")?;
         let slot = slice_mut(FMUstate, 1, "FMUstate")?;
-        let snapshot = Snapshot::deserialize(bytes)
+        let snapshot = Snapshot::deserialize(bytes, &inst.guid)
             .map_err(|why| Failure::error(format!("refused: {why}")))?;
         let existing = slot[0] as usize;
         if existing != 0 && inst.live_states.contains(&existing) {

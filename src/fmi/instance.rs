@@ -9,7 +9,6 @@ use super::logger::Logger;
 use super::types::Status;
 use crate::bytes::{ByteReader, ByteWriter, frame, unframe};
 use crate::error::ModelError;
-use crate::model_description::guid;
 use crate::params::{AtmosphereKind, InitMode, Parameters};
 use crate::simulation::{InputRates, Inputs, Simulation};
 use crate::variables::{Causality, Initial, Type, Variability, Vr};
@@ -136,7 +135,7 @@ pub struct Snapshot {
 impl Snapshot {
     /// The serialized form: a framed, versioned, checksummed byte string bound to this build's
     /// GUID (see [`crate::bytes::frame`]).
-    pub fn serialize(&self) -> Vec<u8> {
+    pub fn serialize(&self, guid: &str) -> Vec<u8> {
         let mut w = ByteWriter::default();
         w.u64(self.state as u64);
         self.params.encode(&mut w);
@@ -150,12 +149,12 @@ impl Snapshot {
         if let Some(sim) = &self.sim {
             sim.encode(&mut w);
         }
-        frame(&guid(), &w.bytes)
+        frame(guid, &w.bytes)
     }
 
     /// Reads a serialized state, refusing anything truncated, corrupted or foreign.
-    pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
-        let payload = unframe(&guid(), bytes)?;
+    pub fn deserialize(bytes: &[u8], guid: &str) -> Result<Snapshot, String> {
+        let payload = unframe(guid, bytes)?;
         let mut r = ByteReader::new(payload);
         let state = match r.u64()? {
             s if s == State::Instantiated as u64 => State::Instantiated,
@@ -208,6 +207,8 @@ impl Snapshot {
 pub struct Instance {
     /// Copied instance name.
     pub name: String,
+    /// This build's GUID, computed once at fmi2Instantiate (it binds serialized states).
+    pub guid: String,
     /// Copied resource location (unused by the model; kept for diagnostics).
     pub resource_location: String,
     /// The master's logger.
@@ -307,9 +308,10 @@ fn value_name(vr: u32) -> String {
 
 impl Instance {
     /// A new instance in the Instantiated state with default values.
-    pub fn new(name: String, resource_location: String, logger: Logger) -> Self {
+    pub fn new(name: String, guid: String, resource_location: String, logger: Logger) -> Self {
         Instance {
             name,
+            guid,
             resource_location,
             logger,
             state: State::Instantiated,
