@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{ead3c634-0ccc-6f9b-bb03-cf9d27d8cb74}" description="Finite-segment tether with an end body (rigid links, lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{118bee21-8027-28ae-9c99-925186fc2a17}" description="Finite-segment tether with an end body (rigid links, lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tether" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -38,6 +38,13 @@
       <Enumeration>
         <Item name="equilibrium" value="1" description="steady shape under the initial inputs"/>
         <Item name="hanging" value="2" description="straight down, moving with the airship"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="SolverMethod">
+      <Enumeration>
+        <Item name="auto" value="1" description="per communication step: explicit where its stability bound 0.9 / omega_max allows the whole step, else implicit"/>
+        <Item name="implicit" value="2" description="linearly implicit Rosenbrock-W ROS34PW2 (order 3, L-stable): damps the chain&apos;s fast modes"/>
+        <Item name="explicit" value="3" description="Dormand-Prince 5(4): resolves every mode, step below 0.9 / omega_max"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -185,6 +192,9 @@
     </ScalarVariable>
     <ScalarVariable name="solver.max_steps" valueReference="44" description="internal steps allowed in one communication step before fmi2Discard (bounds the time of one fmi2DoStep)" causality="parameter" variability="tunable" initial="exact">
       <Integer min="1" max="1000000000" start="1000000"/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.method" valueReference="45" description="time integrator" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="SolverMethod" start="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

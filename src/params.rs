@@ -23,6 +23,19 @@ pub enum InitMode {
     Hanging = 2,
 }
 
+/// The time integrator (`solver.method`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolverMethod {
+    /// Per communication step: explicit where its stability bound allows the whole step in
+    /// one go (few or heavy segments, short steps), implicit otherwise.
+    Auto = 1,
+    /// Linearly implicit Rosenbrock-W ROS34PW2: damps the chain's fast modes, so its step
+    /// follows the accuracy of the slow motion.
+    Implicit = 2,
+    /// Explicit Dormand-Prince 5(4): resolves every mode (step below 0.9 / omega_max).
+    Explicit = 3,
+}
+
 /// Largest accepted segment count: beyond it one evaluation's memory and time make no sense
 /// for a co-simulation unit (2000 segments already resolve a 550 m tether to 0.3 m).
 pub const MAX_SEGMENTS: i32 = 100_000;
@@ -65,6 +78,8 @@ pub struct Parameters {
     /// `solver.max_steps`: internal steps allowed in one communication step (then
     /// fmi2Discard): a bound on the time one fmi2DoStep can take.
     pub max_steps: i32,
+    /// `solver.method`: the time integrator.
+    pub method: SolverMethod,
 }
 
 impl Default for Parameters {
@@ -87,6 +102,7 @@ impl Default for Parameters {
             min_length: 1.0,
             max_length: 10_000.0,
             max_steps: 1_000_000,
+            method: SolverMethod::Auto,
         }
     }
 }
@@ -162,6 +178,7 @@ impl Parameters {
         w.bool(self.planar);
         w.u64(self.init_mode as u64);
         w.u64(self.max_steps as u64);
+        w.u64(self.method as u64);
     }
 
     /// Reads parameters back from a serialized FMU state, checking each value's range (not
@@ -194,6 +211,12 @@ impl Parameters {
         if !(1..=i32::MAX as u64).contains(&max_steps) {
             return Err(format!("solver.max_steps = {max_steps} is out of range"));
         }
+        let method = match r.u64()? {
+            1 => SolverMethod::Auto,
+            2 => SolverMethod::Implicit,
+            3 => SolverMethod::Explicit,
+            m => return Err(format!("solver.method = {m} is not an item")),
+        };
         let p = Parameters {
             segments: segments as i32,
             length: x[0],
@@ -212,6 +235,7 @@ impl Parameters {
             planar,
             init_mode,
             max_steps: max_steps as i32,
+            method,
         };
         if x.iter().any(|&v| v < 0.0) || p.length <= 0.0 || !(1e-12..=1e-2).contains(&p.tolerance) {
             return Err("a parameter is out of its range".into());

@@ -5,8 +5,8 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::ModelError;
-use crate::integrator::{Dopri5, Stats, System};
-use crate::params::{InitMode, Parameters};
+use crate::integrator::{Dopri5, IntegrationError, Linearized, Rosenbrock, Stats, System};
+use crate::params::{InitMode, Parameters, SolverMethod};
 use crate::payout::{Event, Winch};
 use crate::physics::chain::{Attachment, Chain, Vector};
 use crate::physics::equilibrium;
@@ -129,14 +129,134 @@ struct Engine<const D: usize> {
     y: Vec<f64>,
     /// A copy of the state for outputs at changed inputs.
     scratch: Vec<f64>,
+    /// Scratch for the absolute state while integrating in relative coordinates.
+    absolute: Vec<f64>,
     acc: Vec<f64>,
-    stepper: Dopri5,
+    stepper: Stepper,
     /// Largest relative link-length error at the end of the last step, against the
     /// attachment motion that step integrated with (the constraint drift left after projection).
     drift: f64,
     /// The attachment position the state is consistent with (where the last step, or the
     /// initialization, left it), m.
     anchor: Vector<D>,
+}
+
+/// The integrators of an engine and the rule that picks one (`solver.method`).
+#[derive(Clone, Debug)]
+struct Stepper {
+    method: SolverMethod,
+    explicit: Dopri5,
+    implicit: Rosenbrock,
+    /// Evaluations made to choose (Auto), s.
+    choosing: u64,
+    f0: Vec<f64>,
+}
+
+impl Stepper {
+    fn new(method: SolverMethod) -> Self {
+        Stepper {
+            method,
+            explicit: Dopri5::new(),
+            implicit: Rosenbrock::new(),
+            choosing: 0,
+            f0: Vec::new(),
+        }
+    }
+
+    fn integrate<const D: usize>(
+        &mut self,
+        sys: &mut StepSystem<'_, D>,
+        t0: f64,
+        t1: f64,
+        y: &mut [f64],
+        tol: f64,
+    ) -> Result<(), IntegrationError> {
+        match self.method {
+            SolverMethod::Explicit => self.explicit.integrate(sys, t0, t1, y, tol),
+            SolverMethod::Implicit => self.implicit.integrate(sys, t0, t1, y, tol),
+            SolverMethod::Auto => {
+                if t1 <= t0 {
+                    return Ok(());
+                }
+                // The choice depends on the state alone (so a restored state replays it).
+                self.f0.resize(y.len(), 0.0);
+                sys.rhs(t0, y, &mut self.f0);
+                self.choosing += 1;
+                if sys.max_step() >= t1 - t0 {
+                    self.explicit
+                        .integrate_from(sys, t0, t1, y, tol, Some(&self.f0))
+                } else {
+                    self.implicit
+                        .integrate_from(sys, t0, t1, y, tol, Some(&self.f0))
+                }
+            }
+        }
+    }
+
+    /// Work done by both integrators.
+    fn stats(&self) -> Stats {
+        let (a, b) = (self.explicit.stats, self.implicit.stats);
+        Stats {
+            evaluations: a.evaluations + b.evaluations + self.choosing,
+            accepted: a.accepted + b.accepted,
+            rejected: a.rejected + b.rejected,
+        }
+    }
+
+    fn encode(&self, w: &mut ByteWriter) {
+        for (next, last, s) in [
+            (
+                self.explicit.next_step,
+                self.explicit.last_error,
+                self.explicit.stats,
+            ),
+            (
+                self.implicit.next_step,
+                self.implicit.last_error,
+                self.implicit.stats,
+            ),
+        ] {
+            w.f64(next);
+            w.f64(last);
+            for c in [s.evaluations, s.accepted, s.rejected] {
+                w.u64(c);
+            }
+        }
+        w.u64(self.choosing);
+    }
+
+    fn decode(method: SolverMethod, r: &mut ByteReader) -> Result<Self, String> {
+        let mut st = Stepper::new(method);
+        let read = |r: &mut ByteReader| -> Result<(f64, f64, Stats), String> {
+            let (next, last) = (r.f64()?, r.f64()?);
+            if !(next.is_finite() && next >= 0.0 && last.is_finite() && last > 0.0) {
+                return Err("step-size memory out of range".into());
+            }
+            let stats = Stats {
+                evaluations: r.u64()?,
+                accepted: r.u64()?,
+                rejected: r.u64()?,
+            };
+            Ok((next, last, stats))
+        };
+        (
+            st.explicit.next_step,
+            st.explicit.last_error,
+            st.explicit.stats,
+        ) = read(r)?;
+        (
+            st.implicit.next_step,
+            st.implicit.last_error,
+            st.implicit.stats,
+        ) = read(r)?;
+        st.choosing = r.u64()?;
+        Ok(st)
+    }
+
+    fn set_budget(&mut self, budget: u64) {
+        self.explicit.budget = budget;
+        self.implicit.budget = budget;
+    }
 }
 
 /// Time derivatives of the inputs for the next step (fmi2SetRealInputDerivatives).
@@ -192,7 +312,14 @@ impl<const D: usize> Motion<D> {
     }
 }
 
-/// The right-hand side of one communication step from `t0`.
+/// The right-hand side of one communication step from `t0`, in coordinates relative to the
+/// attachment: the integrator's state is z = (r_i - r_0(t), v_i - v_0(t)).
+///
+/// In absolute coordinates the attachment's motion enters the dynamics through the stiff
+/// links, as an explicit time dependence that a Rosenbrock-W method (whose Jacobian has no
+/// time column) would feel as a stiff forcing; relative to the attachment it is only the
+/// uniform inertial load -a_0(t) (plus the slow drag and density terms). The Jacobian with
+/// respect to z is the same as with respect to the absolute state.
 struct StepSystem<'a, const D: usize> {
     chain: &'a mut Chain<D>,
     motion: Motion<D>,
@@ -203,6 +330,21 @@ struct StepSystem<'a, const D: usize> {
     top_length: f64,
     top_t0: f64,
     top_rate: f64,
+    /// Scratch for the absolute state.
+    absolute: &'a mut Vec<f64>,
+}
+
+/// Adds (sign 1) or removes (sign -1) the attachment's position and velocity from a flat
+/// state (positions then velocities) in place.
+fn shift<const D: usize>(y: &mut [f64], att: &Attachment<D>, sign: f64) {
+    let m = y.len() / 2;
+    let (pos, vel) = y.split_at_mut(m);
+    for (chunk_p, chunk_v) in pos.chunks_exact_mut(D).zip(vel.chunks_exact_mut(D)) {
+        for c in 0..D {
+            chunk_p[c] += sign * att.position[c];
+            chunk_v[c] += sign * att.velocity[c];
+        }
+    }
 }
 
 impl<const D: usize> StepSystem<'_, D> {
@@ -212,26 +354,42 @@ impl<const D: usize> StepSystem<'_, D> {
         self.chain.set_top(l1, self.top_rate, 0.0);
         self.motion.attachment(t - self.t0)
     }
+
+    /// The attachment at `t` with the absolute state of `z` in `self.absolute`.
+    fn absolute(&mut self, t: f64, z: &[f64]) -> Attachment<D> {
+        let att = self.at(t);
+        self.absolute.clear();
+        self.absolute.extend_from_slice(z);
+        shift(self.absolute, &att, 1.0);
+        att
+    }
 }
 
 impl<const D: usize> System for StepSystem<'_, D> {
     fn dim(&self) -> usize {
         2 * D * self.chain.links()
     }
-    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+    fn rhs(&mut self, t: f64, z: &[f64], dz: &mut [f64]) {
         let m = D * self.chain.links();
-        let att = self.at(t);
-        let (pos, vel) = y.split_at(m);
-        let (dpos, dvel) = dy.split_at_mut(m);
-        dpos.copy_from_slice(vel);
+        let att = self.absolute(t, z);
         let wind = self.motion.wind(t - self.t0);
+        let (pos, vel) = self.absolute.split_at(m);
+        let (dpos, dvel) = dz.split_at_mut(m);
+        dpos.copy_from_slice(&z[m..]);
         self.chain.evaluate(&att, &wind, pos, vel, dvel);
+        for chunk in dvel.chunks_exact_mut(D) {
+            for (x, a) in chunk.iter_mut().zip(att.acceleration.iter()) {
+                *x -= a;
+            }
+        }
     }
-    fn project(&mut self, t: f64, y: &mut [f64]) {
+    fn project(&mut self, t: f64, z: &mut [f64]) {
         let m = D * self.chain.links();
-        let att = self.at(t);
-        let (pos, vel) = y.split_at_mut(m);
+        let att = self.absolute(t, z);
+        let (pos, vel) = self.absolute.split_at_mut(m);
         self.chain.project(&att, pos, vel);
+        z.copy_from_slice(self.absolute);
+        shift(z, &att, -1.0);
     }
     fn max_step(&self) -> f64 {
         crate::integrator::STABLE_OMEGA_H / self.chain.max_frequency()
@@ -240,6 +398,32 @@ impl<const D: usize> System for StepSystem<'_, D> {
         let m = D * self.chain.links();
         s[..m].iter_mut().for_each(|x| *x = self.pos_scale);
         s[m..].iter_mut().for_each(|x| *x = self.vel_scale);
+    }
+}
+
+impl<const D: usize> Linearized for StepSystem<'_, D> {
+    fn linearize(&mut self, t: f64, z: &[f64], dz: &[f64]) {
+        let m = D * self.chain.links();
+        let att = self.absolute(t, z);
+        let wind = self.motion.wind(t - self.t0);
+        // Absolute accelerations go after the absolute state in the scratch.
+        self.absolute.extend_from_slice(&dz[m..]);
+        for chunk in self.absolute[2 * m..].chunks_exact_mut(D) {
+            for (x, a) in chunk.iter_mut().zip(att.acceleration.iter()) {
+                *x += a;
+            }
+        }
+        let (pos, rest) = self.absolute.split_at(m);
+        let (vel, acc) = rest.split_at(m);
+        self.chain.linearize(&att, &wind, pos, vel, acc);
+    }
+    fn factor(&mut self, beta: f64) -> bool {
+        self.chain.factor(beta).is_ok()
+    }
+    fn solve(&mut self, x: &mut [f64]) {
+        let m = D * self.chain.links();
+        let (pos, vel) = x.split_at_mut(m);
+        self.chain.solve_linear(pos, vel);
     }
 }
 
@@ -271,9 +455,10 @@ impl<const D: usize> Engine<D> {
         Ok(Engine {
             chain,
             scratch: y.clone(),
+            absolute: y.clone(),
             acc: vec![0.0; D * n],
             y,
-            stepper: Dopri5::new(),
+            stepper: Stepper::new(params.method),
             drift,
             anchor: att.position,
         })
@@ -491,13 +676,16 @@ impl<const D: usize> Engine<D> {
                     top_t0: t + tau,
                     top_rate: rate,
                     chain: &mut self.chain,
+                    absolute: &mut self.absolute,
                 };
                 let t_end = if end == h { t + h } else { t + end };
+                shift(&mut self.y, &att, -1.0);
                 let result = self
                     .stepper
                     .integrate(&mut sys, t + tau, t_end, &mut self.y, tol);
                 let reached = result.map_or_else(|e| e.time(), |()| t_end);
                 let att_end = sys.at(reached);
+                shift(&mut self.y, &att_end, 1.0);
                 let m = D * self.chain.links();
                 self.drift = self.chain.length_error(&att_end, &self.y[..m]);
                 self.anchor = att_end.position;
@@ -526,12 +714,7 @@ impl<const D: usize> Engine<D> {
         w.f64s(&self.y);
         w.f64(self.drift);
         self.anchor.iter().for_each(|&x| w.f64(x));
-        w.f64(self.stepper.next_step);
-        w.f64(self.stepper.last_error);
-        let s = self.stepper.stats;
-        for c in [s.evaluations, s.accepted, s.rejected] {
-            w.u64(c);
-        }
+        self.stepper.encode(w);
     }
 
     fn decode(params: &Parameters, r: &mut ByteReader) -> Result<Self, String> {
@@ -558,17 +741,11 @@ impl<const D: usize> Engine<D> {
         if !anchor.iter().all(|x| x.is_finite()) {
             return Err("attachment anchor must be finite".into());
         }
-        let mut stepper = Dopri5::new();
-        stepper.next_step = r.f64()?;
-        stepper.last_error = r.f64()?;
-        stepper.stats = Stats {
-            evaluations: r.u64()?,
-            accepted: r.u64()?,
-            rejected: r.u64()?,
-        };
+        let stepper = Stepper::decode(params.method, r)?;
         Ok(Engine {
             chain,
             scratch: y.clone(),
+            absolute: y.clone(),
             acc: vec![0.0; D * n],
             y,
             stepper,
@@ -696,7 +873,7 @@ impl Simulation {
         let (t, tol, inputs) = (self.time, self.params.tolerance, self.inputs);
         self.cached = None;
         let budget = self.params.max_steps as u64;
-        dispatch!(&mut self.engine, e => e.stepper.budget = budget);
+        dispatch!(&mut self.engine, e => e.stepper.set_budget(budget));
         let winch = &mut self.winch;
         let result = dispatch!(&mut self.engine, e => e.step(t, h, &inputs, rates, tol, winch));
         match &result {
@@ -814,7 +991,7 @@ impl Simulation {
 
     /// Work done by the integrator so far.
     pub fn stats(&self) -> Stats {
-        dispatch!(&self.engine, e => e.stepper.stats)
+        dispatch!(&self.engine, e => e.stepper.stats())
     }
 
     /// Largest relative link-length error at the end of the last step (constraint drift),

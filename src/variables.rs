@@ -54,6 +54,7 @@ pub enum Vr {
     WinchRemeshEvents,
     WinchRemeshJump,
     SolverMaxSteps,
+    SolverMethod,
 }
 
 impl Vr {
@@ -108,8 +109,30 @@ pub const INIT_MODE: EnumType = EnumType {
     ],
 };
 
+/// `solver.method`'s items.
+pub const SOLVER_METHOD: EnumType = EnumType {
+    name: "SolverMethod",
+    items: &[
+        (
+            "auto",
+            1,
+            "per communication step: explicit where its stability bound 0.9 / omega_max allows the whole step, else implicit",
+        ),
+        (
+            "implicit",
+            2,
+            "linearly implicit Rosenbrock-W ROS34PW2 (order 3, L-stable): damps the chain's fast modes",
+        ),
+        (
+            "explicit",
+            3,
+            "Dormand-Prince 5(4): resolves every mode, step below 0.9 / omega_max",
+        ),
+    ],
+};
+
 /// All enumeration types, in TypeDefinitions order.
-pub const ENUM_TYPES: [&EnumType; 2] = [&ATMOSPHERE, &INIT_MODE];
+pub const ENUM_TYPES: [&EnumType; 3] = [&ATMOSPHERE, &INIT_MODE, &SOLVER_METHOD];
 
 /// FMI causality.
 #[allow(missing_docs)]
@@ -657,6 +680,19 @@ pub const VARIABLES: &[Variable] = &[
         description: "internal steps allowed in one communication step before fmi2Discard (bounds the time of one fmi2DoStep)",
         depends_on: &[],
     },
+    Variable {
+        vr: Vr::SolverMethod,
+        name: "solver.method",
+        ty: Type::Enumeration(&SOLVER_METHOD),
+        causality: C::Parameter,
+        variability: V::Fixed,
+        initial: Some(Initial::Exact),
+        unit: None,
+        min: None,
+        max: None,
+        description: "time integrator",
+        depends_on: &[],
+    },
 ];
 
 /// Start value of a variable as it appears in the XML, from the default parameters.
@@ -682,6 +718,7 @@ pub fn start_value(vr: Vr) -> Option<String> {
         Vr::EnvAtmosphere => Some((p.atmosphere as i32).to_string()),
         Vr::InitMode => Some((p.init_mode as i32).to_string()),
         Vr::ModelPlanar => Some(p.planar.to_string()),
+        Vr::SolverMethod => Some((p.method as i32).to_string()),
         _ => None,
     }
 }

@@ -2485,9 +2485,9 @@ fn resealed_corrupt_payloads_are_refused() {
         p[at..at + 8].copy_from_slice(&x.to_le_bytes());
     };
     // Payload layout: state (u64), segments (u64), 12 Real parameters, atmosphere (u64),
-    // planar (u8), init mode (u64), max steps (u64), 13 inputs, ...
+    // planar (u8), init mode (u64), max steps (u64), method (u64), 13 inputs, ...
     let params = 16;
-    let inputs = params + 12 * 8 + 8 + 1 + 8 + 8;
+    let inputs = params + 12 * 8 + 8 + 1 + 8 + 8 + 8;
     let mut candidates: Vec<(String, Vec<u8>)> = vec![
         (
             "unknown state 3".into(),
@@ -2536,6 +2536,12 @@ fn resealed_corrupt_payloads_are_refused() {
         (
             "planar byte 2".into(),
             resealed(&bytes, |p| p[params + 104] = 2),
+        ),
+        (
+            "solver.method 4".into(),
+            resealed(&bytes, |p| {
+                p[inputs - 8..inputs].copy_from_slice(&4u64.to_le_bytes())
+            }),
         ),
         (
             "NaN airship.x".into(),

@@ -9,7 +9,7 @@ use super::logger::Logger;
 use super::types::Status;
 use crate::bytes::{ByteReader, ByteWriter, frame, unframe};
 use crate::error::ModelError;
-use crate::params::{AtmosphereKind, InitMode, Parameters};
+use crate::params::{AtmosphereKind, InitMode, Parameters, SolverMethod};
 use crate::simulation::{InputRates, Inputs, Simulation};
 use crate::variables::{Causality, Initial, Type, Variability, Vr};
 
@@ -488,6 +488,7 @@ impl Instance {
             Vr::TetherSegments => self.params.segments,
             Vr::SolverMaxSteps => self.params.max_steps,
             Vr::EnvAtmosphere => self.params.atmosphere as i32,
+            Vr::SolverMethod => self.params.method as i32,
             Vr::InitMode => self.params.init_mode as i32,
             Vr::WinchRemeshEvents => self.simulation()?.remesh().0.min(i32::MAX as u64) as i32,
             Vr::SolverEvaluations => {
@@ -590,6 +591,18 @@ impl Instance {
                 Vr::SolverMaxSteps => {
                     Self::check_range(v, x as f64)?;
                     p.max_steps = x;
+                }
+                Vr::SolverMethod => {
+                    p.method = match x {
+                        1 => SolverMethod::Auto,
+                        2 => SolverMethod::Implicit,
+                        3 => SolverMethod::Explicit,
+                        _ => {
+                            return Err(Failure::error(format!(
+                                "solver.method = {x} is out of range: valid is 1 (auto), 2 (implicit) or 3 (explicit)"
+                            )));
+                        }
+                    }
                 }
                 Vr::EnvAtmosphere => {
                     p.atmosphere = match x {

@@ -96,21 +96,45 @@ impl Atmosphere {
         }
     }
 
+    /// Air density at geometric altitude `z` (m), kg/m^3, given the density `rho_near` at a
+    /// nearby altitude `z_near` (m): the same value as [`Atmosphere::density`] to a few units
+    /// of round-off, several times cheaper for the small altitude steps between neighbouring
+    /// nodes (see [`isa_density_near`]).
+    #[inline]
+    pub fn density_near(&self, z: f64, z_near: f64, rho_near: f64) -> f64 {
+        match *self {
+            Atmosphere::Constant(rho) => rho,
+            Atmosphere::Isa => isa_density_near(z, z_near, rho_near),
+        }
+    }
+
     /// True when the density does not depend on altitude (callers may skip per-node work).
     pub fn is_uniform(&self) -> bool {
         matches!(self, Atmosphere::Constant(_))
     }
 }
 
+/// Geopotential altitude (m) of geometric altitude `z` (m), clamped at the standard's -5 km.
+#[inline]
+fn geopotential(z: f64) -> f64 {
+    let z = z.max(-5_000.0);
+    EARTH_RADIUS * z / (EARTH_RADIUS + z)
+}
+
+/// Index of the layer that holds geopotential altitude `h` (m); below 0 the first.
+#[inline]
+fn layer_of(h: f64) -> usize {
+    let mut i = 0;
+    while i + 1 < LAYERS.len() && h >= LAYERS[i + 1].h_base {
+        i += 1;
+    }
+    i
+}
+
 /// ISA-1976 temperature (K) and pressure (Pa) at geometric altitude `z` (m).
 pub fn isa_temperature_pressure(z: f64) -> (f64, f64) {
-    let z = z.max(-5_000.0);
-    let h = EARTH_RADIUS * z / (EARTH_RADIUS + z);
-    let layer = LAYERS
-        .iter()
-        .rev()
-        .find(|l| h >= l.h_base)
-        .unwrap_or(&LAYERS[0]);
+    let h = geopotential(z);
+    let layer = &LAYERS[layer_of(h)];
     let dh = h - layer.h_base;
     let t = layer.t_base + layer.lapse * dh;
     let p = if layer.lapse == 0.0 {
@@ -125,6 +149,49 @@ pub fn isa_temperature_pressure(z: f64) -> (f64, f64) {
 pub fn isa_density(z: f64) -> f64 {
     let (t, p) = isa_temperature_pressure(z);
     p / (R_AIR * t)
+}
+
+/// ISA-1976 density at `z` (m) from the density `rho_near` (kg/m^3) at `z_near` (m).
+///
+/// Within one layer the density ratio is exact in closed form: (T / T_near)^p with
+/// p = -g0 / (R L) - 1 where the temperature is linear (lapse L), exp(-g0 dh / (R T)) where it
+/// is constant. For the small steps between neighbouring nodes (|L dh / T| <= 1e-3 and an
+/// exponent <= 0.04) both are summed as series truncated below 1e-18 relative, which avoids a
+/// power function per node; anything else (a layer boundary between the two, a long step)
+/// takes the direct formula. Chained along n nodes the round-off adds up to about n ulp.
+pub fn isa_density_near(z: f64, z_near: f64, rho_near: f64) -> f64 {
+    let (h, h_near) = (geopotential(z), geopotential(z_near));
+    let i = layer_of(h_near);
+    let layer = &LAYERS[i];
+    let inside = h >= layer.h_base && (i + 1 == LAYERS.len() || h < LAYERS[i + 1].h_base);
+    if !inside || rho_near.is_nan() || rho_near <= 0.0 {
+        return isa_density(z);
+    }
+    let dh = h - h_near;
+    let x = if layer.lapse == 0.0 {
+        -G0 * dh / (R_AIR * layer.t_base)
+    } else {
+        let t_near = layer.t_base + layer.lapse * (h_near - layer.h_base);
+        let u = layer.lapse * dh / t_near;
+        if u.abs() > 1e-3 {
+            return isa_density(z);
+        }
+        // ln(1 + u) to u^6 (remainder below u^7 / 7).
+        let ln1p =
+            u * (1.0 + u * (-0.5 + u * (1.0 / 3.0 + u * (-0.25 + u * (0.2 + u * (-1.0 / 6.0))))));
+        (-G0 / (R_AIR * layer.lapse) - 1.0) * ln1p
+    };
+    if x.abs() > 0.04 {
+        return isa_density(z);
+    }
+    // exp(x) to x^10 (remainder below 0.04^11 / 11! ~ 1e-23).
+    let mut term = 1.0;
+    let mut sum = 1.0;
+    for k in 1..=10 {
+        term *= x / k as f64;
+        sum += term;
+    }
+    rho_near * sum
 }
 
 #[cfg(test)]
@@ -150,6 +217,25 @@ mod tests {
             let got = isa_density(z);
             assert!(((got - rho) / rho).abs() < 2e-4, "z = {z}: {got} vs {rho}");
         }
+    }
+
+    /// Chained node to node, the cheap form stays within a few 1e-14 of the direct formula
+    /// over 2000 nodes from 0 to 25 km (crossing two layer bases) and for single long steps.
+    #[test]
+    fn density_near_matches_direct_formula() {
+        let mut worst: f64 = 0.0;
+        let (mut z_prev, mut rho) = (0.0, isa_density(0.0));
+        for k in 1..=2000 {
+            let z = 12.5 * k as f64 + 0.3 * (k as f64).sin();
+            rho = isa_density_near(z, z_prev, rho);
+            worst = worst.max((rho / isa_density(z) - 1.0).abs());
+            z_prev = z;
+        }
+        for (z, z_near) in [(3000.0, 2450.0), (10_990.0, 11_020.0), (86_000.0, 85_990.0)] {
+            let got = isa_density_near(z, z_near, isa_density(z_near));
+            worst = worst.max((got / isa_density(z) - 1.0).abs());
+        }
+        assert!(worst < 5e-14, "{worst:e}");
     }
 
     #[test]

@@ -9,6 +9,7 @@
 use nalgebra::SVector;
 
 use super::atmosphere::Atmosphere;
+use super::implicit::{Linearization, LinkData, Matrix, Singular};
 use super::links::LinkSolver;
 
 /// A vector in the model's space (m, m/s, m/s^2 or N, as named where used).
@@ -105,6 +106,8 @@ struct Workspace<const D: usize> {
     /// Link tensions T_1..T_n, N (negative: the rigid link pushes).
     tension: Vec<f64>,
     solver: LinkSolver,
+    /// The linearization for implicit steps (see [`Chain::linearize`]).
+    lin: Linearization<D>,
 }
 
 impl<const D: usize> Workspace<D> {
@@ -115,6 +118,7 @@ impl<const D: usize> Workspace<D> {
             rho: vec![0.0; n + 1],
             tension: vec![0.0; n],
             solver: LinkSolver::new(n),
+            lin: Linearization::new(n),
         }
     }
 }
@@ -350,9 +354,14 @@ impl<const D: usize> Chain<D> {
             let rho = p.atmosphere.density(0.0);
             self.ws.rho.iter_mut().for_each(|r| *r = rho);
         } else {
-            self.ws.rho[0] = p.atmosphere.density(att.position[D - 1]);
+            // Node to node from the attachment: a short altitude step each (see
+            // `Atmosphere::density_near`).
+            let mut z_prev = att.position[D - 1];
+            self.ws.rho[0] = p.atmosphere.density(z_prev);
             for i in 1..=n {
-                self.ws.rho[i] = p.atmosphere.density(pos[D * (i - 1) + D - 1]);
+                let z = pos[D * (i - 1) + D - 1];
+                self.ws.rho[i] = p.atmosphere.density_near(z, z_prev, self.ws.rho[i - 1]);
+                z_prev = z;
             }
         }
         let kn = 0.5 * p.cd_normal * p.diameter;
@@ -446,6 +455,85 @@ impl<const D: usize> Chain<D> {
         for t in tension.iter_mut() {
             *t = -*t;
         }
+    }
+
+    /// Captures the linearized dynamics at the state of the last [`Chain::evaluate`] (called
+    /// with the same arguments; `acc` is what it returned) for [`Chain::factor`] and
+    /// [`Chain::solve_linear`]: link vectors, relative velocities and accelerations, tensions,
+    /// and the velocity derivatives of the drag.
+    pub fn linearize(
+        &mut self,
+        att: &Attachment<D>,
+        wind: &Vector<D>,
+        pos: &[f64],
+        vel: &[f64],
+        acc: &[f64],
+    ) {
+        let n = self.links();
+        let p = self.props;
+        let kn = 0.5 * p.cd_normal * p.diameter;
+        let kt = 0.5 * p.cd_tangential * std::f64::consts::PI * p.diameter;
+        let drag = !p.drag_free() && (kn != 0.0 || kt != 0.0);
+        let eye = Matrix::<D>::identity();
+        let (mut r0, mut v0, mut a0) = (att.position, att.velocity, att.acceleration);
+        let Workspace {
+            e,
+            rho,
+            tension,
+            lin,
+            ..
+        } = &mut self.ws;
+        for k in 0..n {
+            let (r, v, a) = (node::<D>(pos, k), node::<D>(vel, k), node::<D>(acc, k));
+            let mut dm = Matrix::<D>::zeros();
+            if drag {
+                let ek = e[k];
+                let rho_l = 0.5 * (rho[k] + rho[k + 1]) * self.lengths[k];
+                let v_rel = wind - (v0 + v) * 0.5;
+                let vt = v_rel.dot(&ek);
+                let vn = v_rel - ek * vt;
+                let vn_norm = vn.norm();
+                let proj = eye - ek * ek.transpose();
+                dm = ek * ek.transpose() * (2.0 * kt * vt.abs());
+                if vn_norm > 0.0 {
+                    dm += (proj * vn_norm + vn * vn.transpose() / vn_norm) * kn;
+                }
+                dm *= rho_l;
+            }
+            let proj = eye - e[k] * e[k].transpose();
+            lin.links[k] = LinkData {
+                d: r - r0,
+                w: v - v0,
+                da: proj * (a - a0),
+                stiffness: proj * (tension[k] / self.lengths[k]),
+                drag: dm,
+            };
+            lin.mass[k] = self.mass[k + 1];
+            lin.damping[k] = Matrix::zeros();
+            (r0, v0, a0) = (r, v, a);
+        }
+        if p.body_cd_area != 0.0 {
+            let v_rel = wind - v0;
+            let speed = v_rel.norm();
+            if speed > 0.0 {
+                lin.damping[n - 1] = (eye * speed + v_rel * v_rel.transpose() / speed)
+                    * (0.5 * rho[n] * p.body_cd_area);
+            }
+        }
+        if self.top_rate > 0.0 {
+            lin.damping[0] += eye * (0.5 * p.linear_density * self.top_rate);
+        }
+    }
+
+    /// Factors I - beta J of the last [`Chain::linearize`] for `beta` = gamma h, s.
+    pub fn factor(&mut self, beta: f64) -> Result<(), Singular> {
+        self.ws.lin.factor(beta)
+    }
+
+    /// Solves (I - beta J) x = b in place with the last [`Chain::factor`]: `pos` and `vel`
+    /// (flat, D n each) hold the position and velocity parts of b, then of x.
+    pub fn solve_linear(&mut self, pos: &mut [f64], vel: &mut [f64]) {
+        self.ws.lin.solve(pos, vel);
     }
 
     /// Upper bound on the chain's highest transverse angular frequency at the last

@@ -648,11 +648,13 @@ def test_communication_steps_of_1e_minus_5_s(make):
 
 def test_communication_step_of_100_s(make):
     # One communication step of 100 s against 100 steps of 1 s: the chain (equilibrium in a
-    # 5 m/s wind, then the wind stops) swings freely and decays under drag; same answer.
+    # 5 m/s wind, then the wind stops) swings freely and decays under drag; same answer. At
+    # solver.tolerance 1e-9, so that the two step sequences agree far below a millimetre.
     final = {}
     for name, h, n in (("100 s", 100.0, 1), ("1 s", 1.0, 100)):
         t = make(name)
-        t.initialize(inputs={"airship.z": 3000.0, "wind.vx": 5.0})
+        t.initialize(parameters={"solver.tolerance": 1e-9},
+                     inputs={"airship.z": 3000.0, "wind.vx": 5.0})
         t.set_values({"wind.vx": 0.0})
         for _ in range(n):
             o = advance(t, h)
@@ -660,8 +662,8 @@ def test_communication_step_of_100_s(make):
         final[name] = o
     assert abs(final["1 s"]["body.x"]) > 1.0          # still swinging: a real comparison
     for key in OUTPUTS:
-        # 1e-6 m, 1e-6 m/s, 1e-3 N: both runs integrate 100 s at solver.tolerance 1e-6 with
-        # different step sequences (seen 2e-11 m, 4e-10 m/s, 1.6e-6 N)
+        # 1e-6 m, 1e-6 m/s, 1e-3 N: both runs integrate 100 s at solver.tolerance 1e-9 with
+        # different step sequences
         scale = 1e-6 if key.startswith("body.") else 1e-3
         assert final["100 s"][key] == pytest.approx(final["1 s"][key], abs=scale), key
 
@@ -706,8 +708,10 @@ def test_chain_24_hour_hover_decays_to_periodic_and_stays_rigid(make):
     # the start really swings (seen 17 m within the first circle) ...
     assert np.max(change[:per]) > 1.0
     # ... and drag damps it to the forced periodic response: in the second half of the day the
-    # motion repeats every circle to 1e-6 m (seen 4e-11 m)
-    assert np.max(change[len(change) // 2:]) < 1e-6
+    # motion repeats every circle to within the integration error at solver.tolerance 1e-6:
+    # 1e-5 m (seen 1.0e-6 m with the implicit integrator that `auto` picks for 10 s steps;
+    # 4e-11 m with the explicit one, whose stability-bound steps sit far inside the tolerance)
+    assert np.max(change[len(change) // 2:]) < 1e-5
     # the forced lean is the quasi-static L a / g of the circle's acceleration a = r w^2
     # (0.123 m), within 10 % for the dynamic amplification (~1 %) and the drag of the 0.2 m/s
     # motion (seen 0.1256 m, +2 %)
@@ -757,17 +761,20 @@ def test_massless_chain_is_refused(make, params, words):
     assert "fmi2ExitInitializationMode" in msg and all(w in msg for w in words), msg
 
 
-@pytest.mark.parametrize("segments, mode, inputs, budget, h", [
-    (2000, EQUILIBRIUM, circle(0.0), 50, 1.0),
-    (25000, HANGING, {"airship.z": 3000.0}, 5, 0.02),
-], ids=["2000 segments, 1 s step, 50 internal steps", "25000 segments, budget 5"])
-def test_step_beyond_budget_is_discarded_quickly(make, segments, mode, inputs, budget, h):
+@pytest.mark.parametrize("segments, mode, inputs, budget, h, method", [
+    (2000, EQUILIBRIUM, circle(0.0), 50, 1.0, 3),
+    (25000, HANGING, {"airship.z": 3000.0}, 5, 0.02, 3),
+    (400, EQUILIBRIUM, circle(0.0), 20, 100.0, 2),
+], ids=["explicit, 2000 segments, 1 s step, 50 internal steps",
+        "explicit, 25000 segments, budget 5", "implicit, 400 segments, 100 s step, budget 20"])
+def test_step_beyond_budget_is_discarded_quickly(make, segments, mode, inputs, budget, h, method):
     # A communication step that would need more than solver.max_steps internal steps returns
     # fmi2Discard with fmi2LastSuccessfulTime where it stopped and a log line saying why, in a
     # bounded time (the budget exists so that one fmi2DoStep can never hang a master).
     t = make()
     t.initialize(parameters={"tether.segments": segments, "init.mode": mode,
-                             "solver.max_steps": budget}, inputs=inputs)
+                             "solver.max_steps": budget, "solver.method": method},
+                 inputs=inputs)
     o = read(t)
     if mode == HANGING:
         # the static weight, exact for the big chain as well (rel 1e-9; seen 3e-12)

@@ -150,7 +150,7 @@ def test_libcosim_sees_every_variable_but_the_enumerations(fmu_path):
     seen = {v.name.decode(): v for v in ex.slave_variables(idx)}
     declared = {v.name: v for v in read_model_description(fmu_path).modelVariables}
     enumerations = {n for n, v in declared.items() if v.type == "Enumeration"}
-    assert enumerations == {"env.atmosphere", "init.mode"}
+    assert enumerations == {"env.atmosphere", "init.mode", "solver.method"}
     assert set(seen) == set(declared) - enumerations
     for name, v in seen.items():
         assert v.reference == declared[name].valueReference, name

@@ -9,85 +9,7 @@
 // Index loops over several arrays of one length read plainer than zipped iterators here.
 #![allow(clippy::needless_range_loop)]
 
-/// An ordinary differential equation y' = f(t, y) with an optional projection.
-pub trait System {
-    /// Number of state components.
-    fn dim(&self) -> usize;
-    /// Writes f(t, y) into `dy`.
-    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]);
-    /// Moves `y` onto the solution manifold after an accepted step (default: nothing).
-    fn project(&mut self, _t: f64, _y: &mut [f64]) {}
-    /// Absolute error scale of each component (the error allowed at tolerance 1).
-    fn scale(&self, y_scale: &mut [f64]);
-    /// Largest step the method may take from the state of the last evaluation, s (default:
-    /// no limit). Systems with undamped fast oscillations bound it by
-    /// [`STABLE_OMEGA_H`] / omega_max: there the method's amplification on the imaginary
-    /// axis stays below 1, where error control alone lets a tiny mode grow.
-    fn max_step(&self) -> f64 {
-        f64::INFINITY
-    }
-}
-
-/// Largest omega h on the imaginary axis at which Dormand-Prince 5(4) does not amplify:
-/// |R(i y)| < 1 for 0 < y < 0.99 (R(z) = 1 + z + ... + z^5/120 + z^6/600), with a margin.
-pub const STABLE_OMEGA_H: f64 = 0.9;
-
-/// Counters of the work done, for tests and benchmarks.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Stats {
-    /// Right-hand-side evaluations.
-    pub evaluations: u64,
-    /// Accepted steps.
-    pub accepted: u64,
-    /// Rejected steps.
-    pub rejected: u64,
-}
-
-/// Why an integration stopped before its end time.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum IntegrationError {
-    /// The step size fell below what the time resolution allows.
-    StepTooSmall {
-        /// Time reached, s (the state holds the solution there).
-        time: f64,
-        /// Step size that failed, s.
-        step: f64,
-    },
-    /// The step budget (see [`Dopri5::budget`]) was used up.
-    TooManySteps {
-        /// Time reached, s.
-        time: f64,
-    },
-}
-
-impl IntegrationError {
-    /// The last time the state was valid, s.
-    pub fn time(&self) -> f64 {
-        match *self {
-            IntegrationError::StepTooSmall { time, .. }
-            | IntegrationError::TooManySteps { time } => time,
-        }
-    }
-}
-
-impl std::fmt::Display for IntegrationError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            IntegrationError::StepTooSmall { time, step } => {
-                write!(f, "integration step fell to {step:e} s at t = {time} s")
-            }
-            IntegrationError::TooManySteps { time } => {
-                write!(
-                    f,
-                    "the internal step budget (solver.max_steps) was used up at t = {time} s"
-                )
-            }
-        }
-    }
-}
-
-/// Default step budget: internal steps allowed before giving up (a guard against hangs).
-pub const DEFAULT_BUDGET: u64 = 1_000_000;
+use super::{DEFAULT_BUDGET, IntegrationError, Stats, System};
 
 // Dormand-Prince 5(4) coefficients (Hairer, Norsett & Wanner, Solving ODEs I, table 5.2).
 const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
@@ -178,14 +100,33 @@ impl Dopri5 {
         y: &mut [f64],
         tol: f64,
     ) -> Result<(), IntegrationError> {
+        self.integrate_from(sys, t0, t1, y, tol, None)
+    }
+
+    /// As [`Dopri5::integrate`], with f(t0, y) already evaluated by the caller (`f0`, not
+    /// counted here) when given.
+    pub fn integrate_from<S: System>(
+        &mut self,
+        sys: &mut S,
+        t0: f64,
+        t1: f64,
+        y: &mut [f64],
+        tol: f64,
+        f0: Option<&[f64]>,
+    ) -> Result<(), IntegrationError> {
         let n = sys.dim();
         self.resize(n);
         if t1 <= t0 {
             return Ok(());
         }
         let mut t = t0;
-        sys.rhs(t, y, &mut self.k[0]);
-        self.stats.evaluations += 1;
+        match f0 {
+            Some(f) => self.k[0].copy_from_slice(f),
+            None => {
+                sys.rhs(t, y, &mut self.k[0]);
+                self.stats.evaluations += 1;
+            }
+        }
         if t1 - t0 <= 16.0 * f64::EPSILON * t0.abs().max(1.0) {
             // A sliver below the time resolution (left between an event and the end of a
             // communication step): one Euler step is exact to round-off there.

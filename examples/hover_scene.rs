@@ -1,0 +1,91 @@
+//! The paper's planar hover scene run through the Rust API (no FMI), for a quick look at the
+//! cost and accuracy of each integrator: `cargo run --release --example hover_scene -- N TOL`.
+//!
+//! Prints evaluations and CPU time per simulated second and the largest body-position
+//! difference against the explicit integrator at tolerance 1e-10 with the same segments.
+
+use std::time::Instant;
+
+use nalgebra::Vector3;
+use tether::params::{Parameters, SolverMethod};
+use tether::simulation::{InputRates, Inputs, Simulation};
+
+/// Airship on a 5 m circle in the x-z plane with a 40 s period at 3000 m, and its jerk and
+/// snap, at time `t` (s).
+fn circle(t: f64) -> (Inputs, InputRates) {
+    let (r, w) = (5.0, 2.0 * std::f64::consts::PI / 40.0);
+    let (c, s) = ((w * t).cos(), (w * t).sin());
+    let inputs = Inputs {
+        position: Vector3::new(r * c, 0.0, 3000.0 + r * s),
+        velocity: Vector3::new(-r * w * s, 0.0, r * w * c),
+        acceleration: Vector3::new(-r * w * w * c, 0.0, -r * w * w * s),
+        ..Default::default()
+    };
+    let rates = InputRates {
+        jerk: Vector3::new(r * w.powi(3) * s, 0.0, -r * w.powi(3) * c),
+        snap: Vector3::new(r * w.powi(4) * c, 0.0, r * w.powi(4) * s),
+        ..Default::default()
+    };
+    (inputs, rates)
+}
+
+fn run(n: i32, tol: f64, method: SolverMethod, stop: f64) -> (Vec<Vector3<f64>>, f64, u64) {
+    let params = Parameters {
+        segments: n,
+        planar: true,
+        tolerance: tol,
+        method,
+        ..Default::default()
+    };
+    let mut params = params;
+    if std::env::var("NODRAG").is_ok() {
+        (params.cd_normal, params.cd_tangential, params.body_cd_area) = (0.0, 0.0, 0.0);
+    }
+    let mut sim = Simulation::new(params, circle(0.0).0, 0.0).expect("initialization");
+    let h = 0.1;
+    let steps = (stop / h).round() as usize;
+    let mut body = Vec::with_capacity(steps);
+    let start = Instant::now();
+    for k in 0..steps {
+        let (inputs, rates) = circle(k as f64 * h);
+        sim.set_inputs(inputs);
+        sim.step_with(h, &rates).expect("step");
+        body.push(sim.outputs().body_position);
+    }
+    let cpu = start.elapsed().as_secs_f64();
+    if std::env::var("VERBOSE").is_ok() {
+        eprintln!("{:?}", sim.stats());
+    }
+    (body, cpu, sim.stats().evaluations)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let n: i32 = args.get(1).map_or(100, |a| a.parse().unwrap());
+    let tol: f64 = args.get(2).map_or(1e-6, |a| a.parse().unwrap());
+    let stop: f64 = args.get(3).map_or(600.0, |a| a.parse().unwrap());
+    let (reference, ref_cpu, ref_evals) = run(n, 1e-10, SolverMethod::Explicit, stop);
+    println!(
+        "reference (explicit, 1e-10): {:.3} ms CPU / sim s, {:.0} evaluations / sim s",
+        1e3 * ref_cpu / stop,
+        ref_evals as f64 / stop
+    );
+    for method in [
+        SolverMethod::Explicit,
+        SolverMethod::Implicit,
+        SolverMethod::Auto,
+    ] {
+        let (body, cpu, evals) = run(n, tol, method, stop);
+        let err = body
+            .iter()
+            .zip(&reference)
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        println!(
+            "{method:?} n {n} tol {tol:e}: {:.3} ms CPU / sim s ({:.0}x real time), {:.0} evaluations / sim s, body error {err:.3e} m",
+            1e3 * cpu / stop,
+            stop / cpu,
+            evals as f64 / stop
+        );
+    }
+}

@@ -1,0 +1,111 @@
+//! Time integration of y' = f(t, y) with a projection hook, between communication points.
+//!
+//! - [`dopri5`]: explicit Dormand-Prince 5(4); resolves every mode, so its step is bounded by the
+//!   fastest one (see [`System::max_step`]);
+//! - [`rosenbrock`]: the linearly implicit Rosenbrock-W method ROS34PW2 (order 3, L-stable);
+//!   one linear solve with an approximate Jacobian per stage, so fast, irrelevant modes are
+//!   damped instead of resolved.
+//!
+//! Both take as many internal steps as their error control needs between two communication
+//! points and land exactly on the end time. After every accepted step the system may project
+//! the state (the chain puts its links back to their exact lengths), and the derivative is
+//! re-evaluated at the projected state, so projection never leaves a stale slope. The step size
+//! proposed at the end of one call is kept for the next.
+
+pub mod dopri5;
+pub mod rosenbrock;
+
+pub use dopri5::Dopri5;
+pub use rosenbrock::Rosenbrock;
+
+/// An ordinary differential equation y' = f(t, y) with an optional projection.
+pub trait System {
+    /// Number of state components.
+    fn dim(&self) -> usize;
+    /// Writes f(t, y) into `dy`.
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]);
+    /// Moves `y` onto the solution manifold after an accepted step (default: nothing).
+    fn project(&mut self, _t: f64, _y: &mut [f64]) {}
+    /// Absolute error scale of each component (the error allowed at tolerance 1).
+    fn scale(&self, y_scale: &mut [f64]);
+    /// Largest step the method may take from the state of the last evaluation, s (default:
+    /// no limit). Systems with undamped fast oscillations bound it by
+    /// [`STABLE_OMEGA_H`] / omega_max: there the method's amplification on the imaginary
+    /// axis stays below 1, where error control alone lets a tiny mode grow.
+    fn max_step(&self) -> f64 {
+        f64::INFINITY
+    }
+}
+
+/// A system whose Jacobian can be approximated and used in linear solves, for
+/// [`Rosenbrock`].
+pub trait Linearized: System {
+    /// Captures an approximate Jacobian J of f at (t, y), called right after `rhs(t, y)`
+    /// returned `dy`.
+    fn linearize(&mut self, t: f64, y: &[f64], dy: &[f64]);
+    /// Factors I - beta J (beta in s); false when it is singular.
+    fn factor(&mut self, beta: f64) -> bool;
+    /// Replaces `x` by (I - beta J)^-1 x with the last factorization.
+    fn solve(&mut self, x: &mut [f64]);
+}
+
+/// Largest omega h on the imaginary axis at which Dormand-Prince 5(4) does not amplify:
+/// |R(i y)| < 1 for 0 < y < 0.99 (R(z) = 1 + z + ... + z^5/120 + z^6/600), with a margin.
+pub const STABLE_OMEGA_H: f64 = 0.9;
+
+/// Counters of the work done, for tests and benchmarks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Right-hand-side evaluations.
+    pub evaluations: u64,
+    /// Accepted steps.
+    pub accepted: u64,
+    /// Rejected steps.
+    pub rejected: u64,
+}
+
+/// Why an integration stopped before its end time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum IntegrationError {
+    /// The step size fell below what the time resolution allows.
+    StepTooSmall {
+        /// Time reached, s (the state holds the solution there).
+        time: f64,
+        /// Step size that failed, s.
+        step: f64,
+    },
+    /// The step budget (see [`Dopri5::budget`], [`Rosenbrock::budget`]) was used up.
+    TooManySteps {
+        /// Time reached, s.
+        time: f64,
+    },
+}
+
+impl IntegrationError {
+    /// The last time the state was valid, s.
+    pub fn time(&self) -> f64 {
+        match *self {
+            IntegrationError::StepTooSmall { time, .. }
+            | IntegrationError::TooManySteps { time } => time,
+        }
+    }
+}
+
+impl std::fmt::Display for IntegrationError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            IntegrationError::StepTooSmall { time, step } => {
+                write!(f, "integration step fell to {step:e} s at t = {time} s")
+            }
+            IntegrationError::TooManySteps { time } => {
+                write!(
+                    f,
+                    "the internal step budget (solver.max_steps) was used up at t = {time} s"
+                )
+            }
+        }
+    }
+}
+
+/// Default step budget: internal steps allowed before giving up (a guard against hangs).
+pub const DEFAULT_BUDGET: u64 = 1_000_000;

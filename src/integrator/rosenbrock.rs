@@ -1,0 +1,459 @@
+//! The linearly implicit Rosenbrock-W method ROS34PW2 (Rang & Angermann 2005): four stages,
+//! order 3 with an embedded order-2 solution, L-stable and stiffly accurate.
+//!
+//! A W-method keeps its order for any approximation J of the Jacobian (J only decides what is
+//! treated implicitly), so the chain can hand it the exact linearization of its stiff link
+//! forces and leave out slow terms. Each step costs one factorization of I - gamma h J, three
+//! new right-hand sides and four solves; modes faster than 1/h are damped, not resolved,
+//! and the step follows the accuracy of the motion that matters, not the fastest mode.
+//!
+//! Implemented in the transformed variables u_i = sum_j gamma_ij k_j (Hairer & Wanner, Solving
+//! ODEs II, section IV.7), which need only solves with I - gamma h J:
+//!
+//! ```text
+//! (I - gamma h J) u_i = gamma h f(t + alpha_i h, y + sum_j at_ij u_j) + gamma sum_j c_ij u_j
+//! y_new = y + sum_j m_j u_j
+//! ```
+//!
+//! with at = A G^-1, c = diag(1/gamma) - G^-1, m = b G^-1 (G the full lower triangular gamma
+//! table). Time enters as an autonomous component with zero Jacobian column, which a W-method
+//! allows.
+
+// Index loops over several arrays of one length read plainer than zipped iterators here.
+#![allow(clippy::needless_range_loop)]
+
+use super::{DEFAULT_BUDGET, IntegrationError, Linearized, Stats};
+
+const S: usize = 4;
+/// The diagonal of the gamma table.
+pub const GAMMA: f64 = 4.358_665_215_084_59e-1;
+// Coefficients of ROS34PW2 (Rang & Angermann, BIT 45 (2005), table 4.2).
+const A: [[f64; S]; S] = [
+    [0.0; S],
+    [8.717_330_430_169_18e-1, 0.0, 0.0, 0.0],
+    [
+        8.445_706_001_536_942e-1,
+        -1.129_906_423_648_418_5e-1,
+        0.0,
+        0.0,
+    ],
+    [0.0, 0.0, 1.0, 0.0],
+];
+const G: [[f64; S]; S] = [
+    [GAMMA, 0.0, 0.0, 0.0],
+    [-8.717_330_430_169_18e-1, GAMMA, 0.0, 0.0],
+    [
+        -9.033_805_701_304_408e-1,
+        5.418_067_238_809_533e-2,
+        GAMMA,
+        0.0,
+    ],
+    [
+        2.421_238_070_609_535e-1,
+        -1.223_250_583_904_514_7,
+        5.452_602_553_351_021e-1,
+        GAMMA,
+    ],
+];
+const B: [f64; S] = [
+    2.421_238_070_609_535e-1,
+    -1.223_250_583_904_514_7,
+    1.545_260_255_335_102,
+    GAMMA,
+];
+const B_EMBEDDED: [f64; S] = [
+    3.781_090_314_581_937e-1,
+    -9.604_229_221_242_318e-2,
+    0.5,
+    2.179_332_607_542_295e-1,
+];
+
+/// The method's coefficients in the transformed variables.
+#[derive(Clone, Debug, PartialEq)]
+struct Tableau {
+    at: [[f64; S]; S],
+    c: [[f64; S]; S],
+    m: [f64; S],
+    /// m less the embedded method's weights: the local error estimate.
+    e: [f64; S],
+    alpha: [f64; S],
+}
+
+impl Tableau {
+    fn new() -> Self {
+        // Inverse of the lower triangular G by forward substitution.
+        let mut gi = [[0.0; S]; S];
+        for j in 0..S {
+            for i in j..S {
+                let mut acc = if i == j { 1.0 } else { 0.0 };
+                for k in j..i {
+                    acc -= G[i][k] * gi[k][j];
+                }
+                gi[i][j] = acc / G[i][i];
+            }
+        }
+        let mut t = Tableau {
+            at: [[0.0; S]; S],
+            c: [[0.0; S]; S],
+            m: [0.0; S],
+            e: [0.0; S],
+            alpha: [0.0; S],
+        };
+        for i in 0..S {
+            for j in 0..S {
+                t.at[i][j] = (0..S).map(|k| A[i][k] * gi[k][j]).sum();
+                t.c[i][j] = if i == j { 0.0 } else { -gi[i][j] };
+            }
+            t.m[i] = (0..S).map(|k| B[k] * gi[k][i]).sum();
+            let embedded: f64 = (0..S).map(|k| B_EMBEDDED[k] * gi[k][i]).sum();
+            t.e[i] = t.m[i] - embedded;
+            t.alpha[i] = A[i].iter().sum();
+        }
+        t
+    }
+}
+
+/// The Rosenbrock-W stepper with its scratch space and step-size memory.
+#[derive(Clone, Debug)]
+pub struct Rosenbrock {
+    tab: Tableau,
+    u: [Vec<f64>; S],
+    f0: Vec<f64>,
+    f: Vec<f64>,
+    stage: Vec<f64>,
+    scale: Vec<f64>,
+    /// Step size to try first in the next call, s (0: the whole interval).
+    pub next_step: f64,
+    /// Error ratio of the last accepted step (for the PI controller).
+    pub last_error: f64,
+    /// Work done so far.
+    pub stats: Stats,
+    /// Internal steps (accepted or rejected) still allowed; the caller refills it, for
+    /// example once per communication step.
+    pub budget: u64,
+}
+
+impl Default for Rosenbrock {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Rosenbrock {
+    /// A stepper with no history.
+    pub fn new() -> Self {
+        Rosenbrock {
+            tab: Tableau::new(),
+            u: Default::default(),
+            f0: Vec::new(),
+            f: Vec::new(),
+            stage: Vec::new(),
+            scale: Vec::new(),
+            next_step: 0.0,
+            last_error: 1e-4,
+            stats: Stats::default(),
+            budget: DEFAULT_BUDGET,
+        }
+    }
+
+    fn resize(&mut self, n: usize) {
+        for u in self.u.iter_mut() {
+            u.resize(n, 0.0);
+        }
+        for v in [&mut self.f0, &mut self.f, &mut self.stage, &mut self.scale] {
+            v.resize(n, 0.0);
+        }
+    }
+
+    /// Integrates `y` from `t0` to `t1` with local error control to relative `tol`.
+    ///
+    /// On error, `y` holds the solution at the time the error reports.
+    pub fn integrate<S2: Linearized>(
+        &mut self,
+        sys: &mut S2,
+        t0: f64,
+        t1: f64,
+        y: &mut [f64],
+        tol: f64,
+    ) -> Result<(), IntegrationError> {
+        self.integrate_from(sys, t0, t1, y, tol, None)
+    }
+
+    /// As [`Rosenbrock::integrate`], with f(t0, y) already evaluated by the caller (`f0`, not
+    /// counted here; the system's last evaluation must be that one) when given.
+    pub fn integrate_from<S2: Linearized>(
+        &mut self,
+        sys: &mut S2,
+        t0: f64,
+        t1: f64,
+        y: &mut [f64],
+        tol: f64,
+        f0: Option<&[f64]>,
+    ) -> Result<(), IntegrationError> {
+        let n = sys.dim();
+        self.resize(n);
+        if t1 <= t0 {
+            return Ok(());
+        }
+        let mut t = t0;
+        match f0 {
+            Some(f) => self.f0.copy_from_slice(f),
+            None => {
+                sys.rhs(t, y, &mut self.f0);
+                self.stats.evaluations += 1;
+            }
+        }
+        if t1 - t0 <= 16.0 * f64::EPSILON * t0.abs().max(1.0) {
+            // A sliver below the time resolution: one Euler step is exact to round-off there.
+            for (yi, ki) in y.iter_mut().zip(&self.f0) {
+                *yi += (t1 - t0) * ki;
+            }
+            sys.project(t1, y);
+            return Ok(());
+        }
+        sys.linearize(t, y, &self.f0);
+        let mut h = if self.next_step > 0.0 {
+            self.next_step
+        } else {
+            t1 - t0
+        };
+        let mut rejected_last = false;
+        loop {
+            if self.budget == 0 {
+                return Err(IntegrationError::TooManySteps { time: t });
+            }
+            self.budget -= 1;
+            let remaining = t1 - t;
+            // Land exactly on t1; stretch by at most 1 % rather than leave a sliver.
+            let last = h >= remaining * 0.99;
+            let h_try = if last { remaining } else { h };
+            if h_try <= 16.0 * f64::EPSILON * t.abs().max(1.0) {
+                return Err(IntegrationError::StepTooSmall {
+                    time: t,
+                    step: h_try,
+                });
+            }
+            let err = self.attempt(sys, t, h_try, y, tol);
+            if err <= 1.0 {
+                t = if last { t1 } else { t + h_try };
+                y.copy_from_slice(&self.stage);
+                sys.project(t, y);
+                self.stats.accepted += 1;
+                // PI step control for a local error of order 3 (Hairer & Wanner, beta = 0.04).
+                let e = err.max(1e-10);
+                let mut fac = 0.9 * e.powf(-1.0 / 3.0 + 0.75 * 0.04) * self.last_error.powf(0.04);
+                fac = fac.clamp(0.2, 5.0);
+                if rejected_last {
+                    fac = fac.min(1.0);
+                }
+                self.last_error = e;
+                rejected_last = false;
+                h = h.max(h_try) * fac;
+                if last {
+                    self.next_step = h;
+                    return Ok(());
+                }
+                sys.rhs(t, y, &mut self.f0);
+                self.stats.evaluations += 1;
+                sys.linearize(t, y, &self.f0);
+            } else {
+                self.stats.rejected += 1;
+                rejected_last = true;
+                let fac = if err.is_finite() {
+                    (0.9 * err.powf(-1.0 / 3.0)).clamp(0.1, 0.9)
+                } else {
+                    0.1
+                };
+                h = h_try * fac;
+            }
+        }
+    }
+
+    /// One trial step from (t, y) of size h; leaves the result in `stage` and returns the
+    /// error ratio (<= 1 accepts). Uses f0 = f(t, y) and the linearization at (t, y).
+    fn attempt<S2: Linearized>(
+        &mut self,
+        sys: &mut S2,
+        t: f64,
+        h: f64,
+        y: &[f64],
+        tol: f64,
+    ) -> f64 {
+        let n = y.len();
+        if !sys.factor(GAMMA * h) {
+            return f64::INFINITY;
+        }
+        for i in 0..S {
+            if i > 0 {
+                for k in 0..n {
+                    let mut acc = y[k];
+                    for j in 0..i {
+                        acc += self.tab.at[i][j] * self.u[j][k];
+                    }
+                    self.stage[k] = acc;
+                }
+                sys.rhs(t + self.tab.alpha[i] * h, &self.stage, &mut self.f);
+                self.stats.evaluations += 1;
+            }
+            let (done, rest) = self.u.split_at_mut(i);
+            let ui = &mut rest[0];
+            let f = if i == 0 { &self.f0 } else { &self.f };
+            for k in 0..n {
+                let mut acc = GAMMA * h * f[k];
+                for j in 0..i {
+                    acc += GAMMA * self.tab.c[i][j] * done[j][k];
+                }
+                ui[k] = acc;
+            }
+            sys.solve(ui);
+        }
+        sys.scale(&mut self.scale);
+        let mut worst: f64 = 0.0;
+        for k in 0..n {
+            let mut next = y[k];
+            let mut err = 0.0;
+            for j in 0..S {
+                next += self.tab.m[j] * self.u[j][k];
+                err += self.tab.e[j] * self.u[j][k];
+            }
+            self.stage[k] = next;
+            let r = err.abs() / (tol * self.scale[k]);
+            if r.is_nan() || !next.is_finite() {
+                return f64::INFINITY;
+            }
+            worst = worst.max(r);
+        }
+        worst
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrator::System;
+
+    /// y' = A y with a stiff and a slow oscillatory block, exact Jacobian.
+    struct Linear {
+        stiff: f64,
+        beta: f64,
+    }
+    impl System for Linear {
+        fn dim(&self) -> usize {
+            3
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+            dy[0] = y[1];
+            dy[1] = -y[0];
+            dy[2] = -self.stiff * (y[2] - y[0]);
+        }
+        fn scale(&self, s: &mut [f64]) {
+            s.iter_mut().for_each(|x| *x = 1.0);
+        }
+    }
+    impl Linearized for Linear {
+        fn linearize(&mut self, _t: f64, _y: &[f64], _dy: &[f64]) {}
+        fn factor(&mut self, beta: f64) -> bool {
+            self.beta = beta;
+            true
+        }
+        fn solve(&mut self, x: &mut [f64]) {
+            // (I - beta A) z = x with A = [[0,1,0],[-1,0,0],[s,0,-s]].
+            let b = self.beta;
+            let det = 1.0 + b * b;
+            let z0 = (x[0] + b * x[1]) / det;
+            let z1 = (x[1] - b * x[0]) / det;
+            let z2 = (x[2] + b * self.stiff * z0) / (1.0 + b * self.stiff);
+            x[0] = z0;
+            x[1] = z1;
+            x[2] = z2;
+        }
+    }
+
+    /// The transformed tableau reproduces the method's defining properties: consistency
+    /// (sum b = 1) and stiff accuracy (the last stage is the solution).
+    #[test]
+    fn tableau_is_consistent() {
+        let t = Tableau::new();
+        assert!((B.iter().sum::<f64>() - 1.0).abs() < 1e-14);
+        assert!((B_EMBEDDED.iter().sum::<f64>() - 1.0).abs() < 1e-14);
+        for j in 0..S {
+            assert!(
+                (A[3][j] + G[3][j] - B[j]).abs() < 1e-14,
+                "stiffly accurate {j}"
+            );
+        }
+        assert_eq!(t.alpha[3], 1.0);
+    }
+
+    /// Order 3: halving a fixed step divides the error at t = 1 by about 8.
+    #[test]
+    fn third_order_convergence() {
+        let run = |steps: usize| {
+            let mut sys = Linear {
+                stiff: 0.0,
+                beta: 0.0,
+            };
+            let mut y = [1.0, 0.0, 0.0];
+            let mut st = Rosenbrock::new();
+            for k in 0..steps {
+                let h = 1.0 / steps as f64;
+                st.next_step = h;
+                st.integrate(&mut sys, k as f64 * h, (k + 1) as f64 * h, &mut y, 1e3)
+                    .unwrap();
+            }
+            ((y[0] - 1f64.cos()).powi(2) + (y[1] + 1f64.sin()).powi(2)).sqrt()
+        };
+        let (e1, e2) = (run(20), run(40));
+        let order = (e1 / e2).log2();
+        assert!((order - 3.0).abs() < 0.2, "order {order}: {e1:e} {e2:e}");
+    }
+
+    /// A mode with stiffness 1e8 and communication steps of 0.1 s: stable, the slow part
+    /// accurate, the stiff component on its slow manifold, and about as many steps as with
+    /// a stiffness of 1 (an explicit method would need 1e8 times more).
+    #[test]
+    fn stiff_mode_is_damped_not_resolved() {
+        let run = |stiff: f64| {
+            let mut sys = Linear { stiff, beta: 0.0 };
+            let mut y = [1.0, 0.0, 1.0];
+            let mut st = Rosenbrock::new();
+            for k in 0..100 {
+                st.integrate(&mut sys, k as f64 * 0.1, (k + 1) as f64 * 0.1, &mut y, 1e-6)
+                    .unwrap();
+            }
+            let err = ((y[0] - 10f64.cos()).powi(2) + (y[1] + 10f64.sin()).powi(2)).sqrt();
+            (err, y, st.stats)
+        };
+        let (err, y, stiff) = run(1e8);
+        let (_, _, mild) = run(1.0);
+        assert!(err < 1e-4, "slow error {err:e}");
+        assert!(
+            (y[2] - y[0]).abs() < 1e-7,
+            "stiff component off its manifold"
+        );
+        assert!(
+            stiff.accepted + stiff.rejected < 2 * (mild.accepted + mild.rejected),
+            "{stiff:?} vs {mild:?}"
+        );
+    }
+
+    /// Counts: one evaluation at the start of a call, three per attempted step, one after each
+    /// accepted step that is not the last.
+    #[test]
+    fn evaluation_count_is_exact() {
+        let mut sys = Linear {
+            stiff: 10.0,
+            beta: 0.0,
+        };
+        let mut y = [1.0, 0.0, 0.0];
+        let mut st = Rosenbrock::new();
+        st.next_step = 0.25;
+        st.integrate(&mut sys, 0.0, 3.0, &mut y, 1e-6).unwrap();
+        let s = st.stats;
+        assert!(s.accepted > 1);
+        assert_eq!(
+            s.evaluations,
+            1 + 3 * (s.accepted + s.rejected) + (s.accepted - 1)
+        );
+    }
+}

@@ -1,0 +1,385 @@
+//! The chain's linearized dynamics for linearly implicit steps: solves (I - beta J) x = b in
+//! O(n), where J approximates the Jacobian of the constrained dynamics y' = f(y),
+//! y = (positions, velocities).
+//!
+//! J keeps the exact linearization of the link constraints and tensions (the stiff part: the
+//! geometric stiffness T/l of every link and the instantaneous coupling through the rigid
+//! links) and the velocity derivatives of the air drag; it leaves out the drag's dependence on
+//! the link directions and the density's on altitude (small, slow terms). The Rosenbrock-W
+//! integrator that uses it keeps its order for any J; J only decides which modes are treated
+//! implicitly.
+//!
+//! With unit link vectors e_k (from node k-1 to node k, length l_k) and tensions T_k, the
+//! dynamics are a_i = w_i (F_i - T_i e_i + T_(i+1) e_(i+1)) with the constraint rows
+//! e_k . (a_k - a_(k-1)) = (l'_k^2 + l_k l''_k - |v_k - v_(k-1)|^2) / l_k. Their linearization
+//! (de_k = P_k dd_k / l_k, P_k = I - e_k e_k^T) has the geometric stiffness K_k = T_k P_k / l_k
+//! of each link. Eliminating the position part of x (x_r = b_r + beta x_v) leaves per index i
+//! one link row and D node rows in the unknowns z_i = (nu_i, x_v,i) with nu = beta dT / l: a
+//! block tridiagonal system with blocks of size 1 + D, solved by block elimination (the node
+//! block is mass dominated, so each block is inverted through the Schur complement of its
+//! D x D part).
+
+use nalgebra::SMatrix;
+
+use super::chain::Vector;
+
+/// A D x D matrix (N/(m/s), kg or their products, as used).
+pub type Matrix<const D: usize> = SMatrix<f64, D, D>;
+
+/// A (1 + D) x (1 + D) block [[a, c^T], [b, k]] acting on (s, v) as (a s + c.v, b s + k v).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Block<const D: usize> {
+    a: f64,
+    c: Vector<D>,
+    b: Vector<D>,
+    k: Matrix<D>,
+}
+
+impl<const D: usize> Block<D> {
+    fn zero() -> Self {
+        Block {
+            a: 0.0,
+            c: Vector::zeros(),
+            b: Vector::zeros(),
+            k: Matrix::zeros(),
+        }
+    }
+
+    /// self * q.
+    fn mul(&self, q: &Block<D>) -> Block<D> {
+        Block {
+            a: self.a * q.a + self.c.dot(&q.b),
+            c: q.c * self.a + q.k.transpose() * self.c,
+            b: self.b * q.a + self.k * q.b,
+            k: self.b * q.c.transpose() + self.k * q.k,
+        }
+    }
+
+    /// self * (s, v).
+    fn apply(&self, s: f64, v: &Vector<D>) -> (f64, Vector<D>) {
+        (self.a * s + self.c.dot(v), self.b * s + self.k * v)
+    }
+
+    fn sub(&self, q: &Block<D>) -> Block<D> {
+        Block {
+            a: self.a - q.a,
+            c: self.c - q.c,
+            b: self.b - q.b,
+            k: self.k - q.k,
+        }
+    }
+
+    /// The inverse through the Schur complement of k; None if k or the complement is singular
+    /// or a result is not finite.
+    fn inverse(&self) -> Option<Block<D>> {
+        let ki = self.k.try_inverse()?;
+        let kib = ki * self.b;
+        let cki = ki.transpose() * self.c;
+        let s = self.a - self.c.dot(&kib);
+        if s == 0.0 || !s.is_finite() {
+            return None;
+        }
+        let inv = Block {
+            a: 1.0 / s,
+            c: -cki / s,
+            b: -kib / s,
+            k: ki + kib * cki.transpose() / s,
+        };
+        let finite = inv.a.is_finite()
+            && inv.c.iter().chain(inv.b.iter()).all(|x| x.is_finite())
+            && inv.k.iter().all(|x| x.is_finite());
+        finite.then_some(inv)
+    }
+}
+
+/// What the linearization needs of one link, captured at the linearization point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinkData<const D: usize> {
+    /// Link vector d_k = r_k - r_(k-1), m.
+    pub d: Vector<D>,
+    /// Relative velocity v_k - v_(k-1), m/s.
+    pub w: Vector<D>,
+    /// Transverse part of the relative acceleration, P_k (a_k - a_(k-1)), m/s^2.
+    pub da: Vector<D>,
+    /// Geometric stiffness T_k (I - e_k e_k^T) / l_k, N/m.
+    pub stiffness: Matrix<D>,
+    /// Derivative of the link's drag force with respect to the relative air velocity at its
+    /// middle, N/(m/s) (symmetric, positive semi-definite).
+    pub drag: Matrix<D>,
+}
+
+impl<const D: usize> LinkData<D> {
+    /// A straight, slack, drag-free link (placeholder before the first linearization).
+    fn zero() -> Self {
+        LinkData {
+            d: Vector::zeros(),
+            w: Vector::zeros(),
+            da: Vector::zeros(),
+            stiffness: Matrix::zeros(),
+            drag: Matrix::zeros(),
+        }
+    }
+}
+
+/// The captured linearization and its factorization for one step size.
+#[derive(Clone, Debug)]
+pub struct Linearization<const D: usize> {
+    /// Per link (index k-1 for link k).
+    pub links: Vec<LinkData<D>>,
+    /// Node masses of nodes 1..=n, kg.
+    pub mass: Vec<f64>,
+    /// Extra velocity damping of each node, N/(m/s): body drag on the last node, payout
+    /// thrust on the first (d F_i / d v_i = -damping_i).
+    pub damping: Vec<Matrix<D>>,
+    beta: f64,
+    lower: Vec<Block<D>>,
+    inv: Vec<Block<D>>,
+    /// inv_i * U_i, for the back substitution.
+    x: Vec<Block<D>>,
+    q: Vec<(f64, Vector<D>)>,
+}
+
+/// The linear system was singular at this step size (the caller tries a smaller step).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Singular;
+
+impl<const D: usize> Linearization<D> {
+    /// Storage for a chain of `n` links.
+    pub fn new(n: usize) -> Self {
+        Linearization {
+            links: vec![LinkData::zero(); n],
+            mass: vec![1.0; n],
+            damping: vec![Matrix::zeros(); n],
+            beta: 0.0,
+            lower: vec![Block::zero(); n],
+            inv: vec![Block::zero(); n],
+            x: vec![Block::zero(); n],
+            q: vec![(0.0, Vector::zeros()); n],
+        }
+    }
+
+    /// Number of links.
+    pub fn links(&self) -> usize {
+        self.links.len()
+    }
+
+    /// The rows of index i: (lower, diagonal, upper) blocks for W at step scale `beta` (s).
+    fn rows(&self, i: usize, beta: f64) -> (Block<D>, Block<D>, Block<D>) {
+        let n = self.links();
+        let b2 = beta * beta;
+        let here = &self.links[i];
+        let g = here.d + here.w * (2.0 * beta) + here.da * b2;
+        let eye = Matrix::<D>::identity();
+        let mut k = eye * self.mass[i]
+            + here.stiffness * b2
+            + here.drag * (0.25 * beta)
+            + self.damping[i] * beta;
+        let mut upper = Block::zero();
+        if i + 1 < n {
+            let next = &self.links[i + 1];
+            k += next.stiffness * b2 + next.drag * (0.25 * beta);
+            upper.b = -next.d;
+            upper.k = next.stiffness * (-b2) + next.drag * (0.25 * beta);
+        }
+        let diag = Block {
+            a: 0.0,
+            c: g,
+            b: here.d,
+            k,
+        };
+        let lower = Block {
+            a: 0.0,
+            c: -g,
+            b: Vector::zeros(),
+            k: here.stiffness * (-b2) + here.drag * (0.25 * beta),
+        };
+        (lower, diag, upper)
+    }
+
+    /// Factors W = I - beta J for step scale `beta` = gamma h (s).
+    pub fn factor(&mut self, beta: f64) -> Result<(), Singular> {
+        let n = self.links();
+        self.beta = beta;
+        for i in 0..n {
+            let (lower, mut diag, upper) = self.rows(i, beta);
+            if i > 0 {
+                diag = diag.sub(&lower.mul(&self.x[i - 1]));
+            }
+            let inv = diag.inverse().ok_or(Singular)?;
+            self.x[i] = inv.mul(&upper);
+            self.inv[i] = inv;
+            self.lower[i] = lower;
+        }
+        Ok(())
+    }
+
+    /// Solves W x = b in place: `pos` holds b_r on entry and x_r on exit, `vel` b_v and x_v
+    /// (flat, D n each), with the factorization of the last [`Linearization::factor`].
+    pub fn solve(&mut self, pos: &mut [f64], vel: &mut [f64]) {
+        let n = self.links();
+        let beta = self.beta;
+        let get = |flat: &[f64], i: usize| Vector::<D>::from_column_slice(&flat[D * i..D * i + D]);
+        // Right-hand sides of the link row and the node rows.
+        let mut prev_r = Vector::<D>::zeros();
+        let mut prev_v = Vector::<D>::zeros();
+        for i in 0..n {
+            let (r, v) = (get(pos, i), get(vel, i));
+            let link = &self.links[i];
+            let s = link.d.dot(&(v - prev_v)) - beta * link.da.dot(&(r - prev_r));
+            let mut node = v * self.mass[i] - link.stiffness * (r - prev_r) * beta;
+            if i + 1 < n {
+                let next = &self.links[i + 1];
+                node += next.stiffness * (get(pos, i + 1) - r) * beta;
+            }
+            // Forward elimination: q_i = inv_i (y_i - L_i q_(i-1)).
+            let (mut ys, mut yv) = (s, node);
+            if i > 0 {
+                let (qs, qv) = self.q[i - 1];
+                let (ls, lv) = self.lower[i].apply(qs, &qv);
+                ys -= ls;
+                yv -= lv;
+            }
+            self.q[i] = self.inv[i].apply(ys, &yv);
+            prev_r = r;
+            prev_v = v;
+        }
+        // Back substitution: z_i = q_i - X_i z_(i+1); then x_r = b_r + beta x_v.
+        let mut next: Option<(f64, Vector<D>)> = None;
+        for i in (0..n).rev() {
+            let (mut zs, mut zv) = self.q[i];
+            if let Some((ns, nv)) = next {
+                let (xs, xv) = self.x[i].apply(ns, &nv);
+                zs -= xs;
+                zv -= xv;
+            }
+            next = Some((zs, zv));
+            let r = get(pos, i) + zv * beta;
+            pos[D * i..D * i + D].copy_from_slice(r.as_slice());
+            vel[D * i..D * i + D].copy_from_slice(zv.as_slice());
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, DVector};
+
+    /// The block elimination equals a dense solve of the same assembled matrix.
+    #[test]
+    fn block_solve_matches_dense() {
+        const D: usize = 3;
+        let n = 6;
+        let mut lin = Linearization::<D>::new(n);
+        for k in 0..n {
+            let a = 0.4 * k as f64;
+            lin.links[k] = LinkData {
+                d: Vector::<D>::new(a.sin(), 0.3 * a.cos(), -1.0 - 0.1 * a),
+                w: Vector::<D>::new(0.2 * a.cos(), -0.1, 0.05 * a),
+                da: Vector::<D>::new(-0.3, 0.1 * a, 0.2),
+                stiffness: Matrix::<D>::from_fn(|r, c| {
+                    if r == c {
+                        10.0 + k as f64
+                    } else {
+                        0.3 * (r + c) as f64
+                    }
+                }),
+                drag: Matrix::<D>::identity() * (0.1 + 0.02 * k as f64),
+            };
+            lin.mass[k] = 0.5 + 0.1 * k as f64;
+        }
+        lin.damping[n - 1] = Matrix::<D>::identity() * 0.7;
+        let beta = 0.3;
+        // Dense W in the unknowns (x_r, x_v), built from the linearized equations directly.
+        let m = D * n;
+        // Ordering for the dense check: (x_r, x_v, nu) with the link rows appended.
+        let mut big = DMatrix::<f64>::zeros(2 * m + n, 2 * m + n);
+        for i in 0..2 * m {
+            big[(i, i)] = 1.0;
+        }
+        for i in 0..m {
+            big[(i, m + i)] = -beta; // x_r - beta x_v = b_r
+        }
+        for i in 0..n {
+            // Node rows: m_i (x_v - b_v)/beta = F_v x_v - mu_i dx_r... written as
+            // m x_v + beta(damping) x_v - beta(drag terms) + nu terms + beta mu dd(x_r) = m b_v.
+            for c in 0..D {
+                let row = m + D * i + c;
+                big[(row, row)] = lin.mass[i];
+                for c2 in 0..D {
+                    big[(row, m + D * i + c2)] += beta * lin.damping[i][(c, c2)];
+                }
+                let link = lin.links[i];
+                // link i: -mu_i (r_i - r_(i-1)) - dmu_i d_i ; drag -1/4 D (v_i + v_(i-1))
+                for c2 in 0..D {
+                    big[(row, D * i + c2)] += beta * link.stiffness[(c, c2)];
+                    if i > 0 {
+                        big[(row, D * (i - 1) + c2)] -= beta * link.stiffness[(c, c2)];
+                    }
+                    big[(row, m + D * i + c2)] += 0.25 * beta * link.drag[(c, c2)];
+                    if i > 0 {
+                        big[(row, m + D * (i - 1) + c2)] += 0.25 * beta * link.drag[(c, c2)];
+                    }
+                }
+                big[(row, 2 * m + i)] = link.d[c];
+                if i + 1 < n {
+                    let next = lin.links[i + 1];
+                    for c2 in 0..D {
+                        big[(row, D * (i + 1) + c2)] -= beta * next.stiffness[(c, c2)];
+                        big[(row, D * i + c2)] += beta * next.stiffness[(c, c2)];
+                        big[(row, m + D * i + c2)] += 0.25 * beta * next.drag[(c, c2)];
+                        big[(row, m + D * (i + 1) + c2)] += 0.25 * beta * next.drag[(c, c2)];
+                    }
+                    big[(row, 2 * m + i + 1)] = -next.d[c];
+                }
+            }
+            // Link row: beta da.(dr) + d.(dv) + 2 beta w.(dv_new) ... with dv = x_v - b_v:
+            // written in x_r, x_v: beta da.(x_r_i - x_r_(i-1)) + (d + 2 beta w).(x_v_i - x_v_(i-1))
+            //   = d.(b_v_i - b_v_(i-1)).
+            let link = lin.links[i];
+            let row = 2 * m + i;
+            for c in 0..D {
+                big[(row, D * i + c)] = beta * link.da[c];
+                big[(row, m + D * i + c)] = link.d[c] + 2.0 * beta * link.w[c];
+                if i > 0 {
+                    big[(row, D * (i - 1) + c)] = -beta * link.da[c];
+                    big[(row, m + D * (i - 1) + c)] = -(link.d[c] + 2.0 * beta * link.w[c]);
+                }
+            }
+        }
+        let rhs = DVector::from_fn(2 * m, |k, _| (1.7 * k as f64).sin());
+        let mut full_rhs = DVector::<f64>::zeros(2 * m + n);
+        for k in 0..m {
+            full_rhs[k] = rhs[k];
+            full_rhs[m + k] = lin.mass[k / D] * rhs[m + k];
+        }
+        for i in 0..n {
+            let d = lin.links[i].d;
+            let mut s = 0.0;
+            for c in 0..D {
+                let prev = if i > 0 { rhs[m + D * (i - 1) + c] } else { 0.0 };
+                s += d[c] * (rhs[m + D * i + c] - prev);
+            }
+            full_rhs[2 * m + i] = s;
+        }
+        let dense = big.lu().solve(&full_rhs).expect("nonsingular");
+        let (mut pos, mut vel): (Vec<f64>, Vec<f64>) =
+            (rhs.as_slice()[..m].to_vec(), rhs.as_slice()[m..].to_vec());
+        lin.factor(beta).unwrap();
+        lin.solve(&mut pos, &mut vel);
+        for k in 0..m {
+            assert!(
+                (pos[k] - dense[k]).abs() < 1e-12,
+                "r {k}: {} {}",
+                pos[k],
+                dense[k]
+            );
+            assert!(
+                (vel[k] - dense[m + k]).abs() < 1e-12,
+                "v {k}: {} {}",
+                vel[k],
+                dense[m + k]
+            );
+        }
+    }
+}

@@ -1,0 +1,245 @@
+//! The linearization behind the implicit integrator (`Chain::linearize`, `factor`,
+//! `solve_linear`) against finite differences of the full constrained dynamics, and the
+//! Rosenbrock-W integrator against the explicit one on the chain.
+//!
+//! The Jacobian J the chain hands the integrator is recovered column by column from its solves
+//! (W^-1 applied to unit vectors, inverted, J = (I - W) / beta) and compared with central
+//! differences of `Chain::evaluate`: in vacuum J must be the full Jacobian; with drag, its
+//! velocity columns must be (it leaves out only the drag's dependence on positions).
+
+use nalgebra::{DMatrix, DVector};
+use tether::params::{Parameters, SolverMethod};
+use tether::physics::atmosphere::Atmosphere;
+use tether::physics::chain::{Attachment, Chain, ChainProperties, Vector};
+use tether::simulation::{InputRates, Inputs, Simulation};
+
+const G: f64 = 9.80665;
+
+fn props(drag: bool) -> ChainProperties {
+    ChainProperties {
+        linear_density: 0.05,
+        diameter: 0.02,
+        cd_normal: if drag { 1.2 } else { 0.0 },
+        cd_tangential: if drag { 0.05 } else { 0.0 },
+        body_mass: 3.0,
+        body_cd_area: if drag { 0.3 } else { 0.0 },
+        gravity: G,
+        atmosphere: Atmosphere::Isa,
+    }
+}
+
+/// A curved, moving chain on its constraint manifold (link velocities normal to the links).
+fn state<const D: usize>(chain: &Chain<D>, att: &Attachment<D>) -> Vec<f64> {
+    let n = chain.links();
+    let mut y = vec![0.0; 2 * D * n];
+    let (mut r, mut v) = (att.position, att.velocity);
+    for k in 0..n {
+        let a = 0.5 + 0.3 * k as f64;
+        let mut e = Vector::<D>::zeros();
+        e[0] = a.sin();
+        e[D - 1] = -a.cos();
+        if D == 3 {
+            e[1] = 0.3 * (1.3 * a).sin();
+        }
+        let e = e.normalize();
+        let mut w = Vector::<D>::zeros();
+        w[0] = 0.4 + 0.1 * k as f64;
+        w[D - 1] = -0.2;
+        if D == 3 {
+            w[1] = 0.3;
+        }
+        let w = w - e * e.dot(&w); // keeps |r_k - r_(k-1)| constant
+        r += e * chain.lengths()[k];
+        v += w;
+        y[D * k..D * k + D].copy_from_slice(r.as_slice());
+        y[D * n + D * k..D * n + D * k + D].copy_from_slice(v.as_slice());
+    }
+    y
+}
+
+fn f<const D: usize>(
+    chain: &mut Chain<D>,
+    att: &Attachment<D>,
+    wind: &Vector<D>,
+    y: &[f64],
+) -> Vec<f64> {
+    let m = y.len() / 2;
+    let mut out = vec![0.0; 2 * m];
+    out[..m].copy_from_slice(&y[m..]);
+    let (pos, vel) = y.split_at(m);
+    chain.evaluate(att, wind, pos, vel, &mut out[m..]);
+    out
+}
+
+/// (J recovered from the chain's solves, J by central differences), both dense.
+fn jacobians<const D: usize>(n: usize, drag: bool, rate: f64) -> (DMatrix<f64>, DMatrix<f64>) {
+    let mut chain = Chain::<D>::new(props(drag), vec![2.0; n]);
+    chain.set_top(2.0, rate, 0.0);
+    let mut att = Attachment::<D>::at_rest(Vector::<D>::zeros());
+    att.position[D - 1] = 3000.0;
+    att.velocity[0] = 0.7;
+    att.acceleration[0] = -0.3;
+    let mut wind = Vector::<D>::zeros();
+    wind[0] = 6.0;
+    let y = state(&chain, &att);
+    let dim = y.len();
+    let m = dim / 2;
+    let f0 = f(&mut chain, &att, &wind, &y);
+    chain.linearize(&att, &wind, &y[..m], &y[m..], &f0[m..]);
+    let beta = 0.05;
+    chain.factor(beta).expect("nonsingular");
+    let mut w_inv = DMatrix::<f64>::zeros(dim, dim);
+    for j in 0..dim {
+        let mut x = vec![0.0; dim];
+        x[j] = 1.0;
+        let (pos, vel) = x.split_at_mut(m);
+        chain.solve_linear(pos, vel);
+        w_inv.set_column(j, &DVector::from_vec(x));
+    }
+    let w = w_inv.try_inverse().expect("invertible");
+    let j_chain = (DMatrix::<f64>::identity(dim, dim) - w) / beta;
+    let mut j_fd = DMatrix::<f64>::zeros(dim, dim);
+    for j in 0..dim {
+        let h = 1e-6 * if j < m { 1.0 } else { 0.1 };
+        let (mut yp, mut ym) = (y.clone(), y.clone());
+        yp[j] += h;
+        ym[j] -= h;
+        let (fp, fm) = (
+            f(&mut chain, &att, &wind, &yp),
+            f(&mut chain, &att, &wind, &ym),
+        );
+        for i in 0..dim {
+            j_fd[(i, j)] = (fp[i] - fm[i]) / (2.0 * h);
+        }
+    }
+    (j_chain, j_fd)
+}
+
+fn worst(a: &DMatrix<f64>, b: &DMatrix<f64>, cols: std::ops::Range<usize>) -> f64 {
+    let scale = b.amax();
+    cols.map(|j| (a.column(j) - b.column(j)).amax() / scale)
+        .fold(0.0, f64::max)
+}
+
+/// In vacuum the chain's J is the Jacobian of the constrained dynamics (tension coupling,
+/// geometric stiffness, the |v_k - v_(k-1)|^2 terms), planar and spatial; during payout its
+/// velocity columns also hold the thrust's damping (it leaves out only the thrust's turning
+/// with link 1). Central differences with h = 1e-6 are good to a few 1e-7 relative here.
+#[test]
+fn vacuum_jacobian_is_exact() {
+    let (a, b) = jacobians::<2>(5, false, 0.0);
+    let e2 = worst(&a, &b, 0..a.ncols());
+    let (a, b) = jacobians::<3>(4, false, 0.0);
+    let e3 = worst(&a, &b, 0..a.ncols());
+    let (a, b) = jacobians::<3>(4, false, 0.8);
+    let m = a.ncols() / 2;
+    let ep = worst(&a, &b, m..2 * m);
+    println!(
+        "vacuum J vs finite differences: planar {e2:.2e}, spatial {e3:.2e}, payout velocity columns {ep:.2e}"
+    );
+    assert!(e2 < 1e-6 && e3 < 1e-6 && ep < 1e-6, "{e2:e} {e3:e} {ep:e}");
+}
+
+/// With drag, the velocity columns of J are exact (drag damping of links and body).
+#[test]
+fn drag_velocity_columns_are_exact() {
+    let (a, b) = jacobians::<3>(4, true, 0.0);
+    let m = a.ncols() / 2;
+    let ev = worst(&a, &b, m..2 * m);
+    let ep = worst(&a, &b, 0..m);
+    println!("drag: velocity columns {ev:.2e}, position columns (drag part left out) {ep:.2e}");
+    assert!(ev < 1e-7, "{ev:e}");
+}
+
+/// The paper's planar hover (airship on a 5 m circle, 40 s period, at 3000 m; 0.1 s
+/// communication steps with exact jerk and snap) for `stop` seconds: body positions at each
+/// communication point and the work done.
+fn hover(
+    n: i32,
+    method: SolverMethod,
+    tol: f64,
+    stop: f64,
+) -> (Vec<nalgebra::Vector3<f64>>, tether::integrator::Stats) {
+    use nalgebra::Vector3;
+    let circle = |t: f64| {
+        let (r, w) = (5.0, 2.0 * std::f64::consts::PI / 40.0);
+        let (c, s) = ((w * t).cos(), (w * t).sin());
+        let inputs = Inputs {
+            position: Vector3::new(r * c, 0.0, 3000.0 + r * s),
+            velocity: Vector3::new(-r * w * s, 0.0, r * w * c),
+            acceleration: Vector3::new(-r * w * w * c, 0.0, -r * w * w * s),
+            ..Default::default()
+        };
+        let rates = InputRates {
+            jerk: Vector3::new(r * w.powi(3) * s, 0.0, -r * w.powi(3) * c),
+            snap: Vector3::new(r * w.powi(4) * c, 0.0, r * w.powi(4) * s),
+            ..Default::default()
+        };
+        (inputs, rates)
+    };
+    let params = Parameters {
+        segments: n,
+        planar: true,
+        tolerance: tol,
+        method,
+        ..Default::default()
+    };
+    let mut sim = Simulation::new(params, circle(0.0).0, 0.0).unwrap();
+    let steps = (stop / 0.1).round() as usize;
+    let mut body = Vec::new();
+    for k in 0..steps {
+        let (inputs, rates) = circle(k as f64 * 0.1);
+        sim.set_inputs(inputs);
+        sim.step_with(0.1, &rates).unwrap();
+        body.push(sim.outputs().body_position);
+    }
+    (body, sim.stats())
+}
+
+fn max_difference(a: &[nalgebra::Vector3<f64>], b: &[nalgebra::Vector3<f64>]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).norm())
+        .fold(0.0, f64::max)
+}
+
+/// Against the explicit integrator at tolerance 1e-10 (which resolves every mode), the
+/// Rosenbrock-W integrator at the default tolerance 1e-6 follows the body to 1e-4 m over 60 s,
+/// with one internal step per 0.1 s communication step whatever the segment count: exactly
+/// 4 evaluations each (one at the start, three stages), none rejected. The explicit
+/// integrator needs a step below 0.9 / omega_max, i.e. evaluations in proportion to n.
+#[test]
+fn implicit_hover_matches_explicit_reference_at_n_independent_cost() {
+    let mut explicit_work = Vec::new();
+    for n in [25, 100] {
+        let (reference, explicit) = hover(n, SolverMethod::Explicit, 1e-10, 60.0);
+        explicit_work.push(explicit.evaluations);
+        let (body, implicit) = hover(n, SolverMethod::Implicit, 1e-6, 60.0);
+        let err = max_difference(&body, &reference);
+        println!(
+            "n {n}: implicit {implicit:?}, explicit {explicit:?}, body difference {err:.2e} m"
+        );
+        assert!(err < 1e-4, "n {n}: {err:e}");
+        assert_eq!(implicit.rejected, 0);
+        assert_eq!(implicit.accepted, 600);
+        assert_eq!(implicit.evaluations, 4 * 600);
+    }
+    // 4x the segments: about 4x the explicit work (its step bound scales as 1/n).
+    assert!(explicit_work[1] > 3 * explicit_work[0], "{explicit_work:?}");
+}
+
+/// `auto` takes the explicit integrator where its stability bound allows a whole
+/// communication step (5 heavy 110 m segments: omega_max ~ 3.5 rad/s) and the implicit one
+/// where it does not (100 segments: ~70 rad/s), and gives the same trajectory as the
+/// integrator it picked.
+#[test]
+fn auto_picks_by_the_stability_bound() {
+    let (a, sa) = hover(5, SolverMethod::Auto, 1e-6, 20.0);
+    let (e, se) = hover(5, SolverMethod::Explicit, 1e-6, 20.0);
+    assert_eq!(a, e);
+    assert_eq!(sa, se);
+    let (a, sa) = hover(100, SolverMethod::Auto, 1e-6, 20.0);
+    let (i, si) = hover(100, SolverMethod::Implicit, 1e-6, 20.0);
+    assert_eq!(a, i);
+    assert_eq!(sa, si);
+}
