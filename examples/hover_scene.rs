@@ -64,6 +64,15 @@ fn main() {
     let n: i32 = args.get(1).map_or(100, |a| a.parse().unwrap());
     let tol: f64 = args.get(2).map_or(1e-6, |a| a.parse().unwrap());
     let stop: f64 = args.get(3).map_or(600.0, |a| a.parse().unwrap());
+    if std::env::var("ONLY").is_ok() {
+        let (_, cpu, evals) = run(n, tol, SolverMethod::Auto, stop);
+        println!(
+            "auto: {:.3} ms CPU / sim s, {:.0} evaluations / sim s",
+            1e3 * cpu / stop,
+            evals as f64 / stop
+        );
+        return;
+    }
     let (reference, ref_cpu, ref_evals) = run(n, 1e-10, SolverMethod::Explicit, stop);
     println!(
         "reference (explicit, 1e-10): {:.3} ms CPU / sim s, {:.0} evaluations / sim s",

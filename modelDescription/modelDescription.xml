@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{118bee21-8027-28ae-9c99-925186fc2a17}" description="Finite-segment tether with an end body (rigid links, lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{4f12cad4-402c-14ad-324b-0b85ff10b336}" description="Finite-segment tether with an end body (rigid links, lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tether" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -42,8 +42,8 @@
     </SimpleType>
     <SimpleType name="SolverMethod">
       <Enumeration>
-        <Item name="auto" value="1" description="per communication step: explicit where its stability bound 0.9 / omega_max allows the whole step, else implicit"/>
-        <Item name="implicit" value="2" description="linearly implicit Rosenbrock-W ROS34PW2 (order 3, L-stable): damps the chain&apos;s fast modes"/>
+        <Item name="auto" value="1" description="per communication step: explicit where its stability bound 0.9 / omega_max allows the whole step or the tolerance keeps the steps below it anyway, else implicit"/>
+        <Item name="implicit" value="2" description="linearly implicit Rosenbrock-W, L-stable: ROS2 (order 2) at solver.tolerance &gt;= 1e-5, ROS34PW2 (order 3) below; damps the chain&apos;s fast modes"/>
         <Item name="explicit" value="3" description="Dormand-Prince 5(4): resolves every mode, step below 0.9 / omega_max"/>
       </Enumeration>
     </SimpleType>

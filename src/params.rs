@@ -27,10 +27,11 @@ pub enum InitMode {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SolverMethod {
     /// Per communication step: explicit where its stability bound allows the whole step in
-    /// one go (few or heavy segments, short steps), implicit otherwise.
+    /// one go (few or heavy segments, short steps) or where the tolerance keeps the steps
+    /// within that bound anyway, implicit otherwise.
     Auto = 1,
-    /// Linearly implicit Rosenbrock-W ROS34PW2: damps the chain's fast modes, so its step
-    /// follows the accuracy of the slow motion.
+    /// Linearly implicit Rosenbrock-W (ROS2 at `solver.tolerance` >= 1e-5, else ROS34PW2):
+    /// damps the chain's fast modes, so its step follows the accuracy of the slow motion.
     Implicit = 2,
     /// Explicit Dormand-Prince 5(4): resolves every mode (step below 0.9 / omega_max).
     Explicit = 3,

@@ -5,7 +5,9 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::ModelError;
-use crate::integrator::{Dopri5, IntegrationError, Linearized, Rosenbrock, Stats, System};
+use crate::integrator::{
+    Dopri5, IntegrationError, Linearized, Rosenbrock, Stats, System, rosenbrock,
+};
 use crate::params::{InitMode, Parameters, SolverMethod};
 use crate::payout::{Event, Winch};
 use crate::physics::chain::{Attachment, Chain, Vector};
@@ -152,12 +154,24 @@ struct Stepper {
     f0: Vec<f64>,
 }
 
+/// From this `solver.tolerance` up the implicit integrator uses ROS2 (two stages, order 2),
+/// below it ROS34PW2 (four stages, order 3). On the paper's hover (100 segments, 0.1 s steps)
+/// ROS2 takes one step per communication step up to here (2 evaluations, body within 1.2 mm of
+/// the converged solution) where ROS34PW2 takes one of 4 evaluations; at 1e-6 ROS2 needs 57
+/// evaluations per simulated second to ROS34PW2's 40, and at 1e-7 147 to 43.
+pub const ROS2_FROM_TOLERANCE: f64 = 1e-5;
+
 impl Stepper {
-    fn new(method: SolverMethod) -> Self {
+    fn new(method: SolverMethod, tolerance: f64) -> Self {
+        let scheme = if tolerance >= ROS2_FROM_TOLERANCE {
+            &rosenbrock::ROS2
+        } else {
+            &rosenbrock::ROS34PW2
+        };
         Stepper {
             method,
             explicit: Dopri5::new(),
-            implicit: Rosenbrock::new(),
+            implicit: Rosenbrock::with(scheme),
             choosing: 0,
             f0: Vec::new(),
         }
@@ -178,11 +192,12 @@ impl Stepper {
                 if t1 <= t0 {
                     return Ok(());
                 }
-                // The choice depends on the state alone (so a restored state replays it).
+                // The choice depends on the state and the step-size memories alone (so a
+                // restored state replays it).
                 self.f0.resize(y.len(), 0.0);
                 sys.rhs(t0, y, &mut self.f0);
                 self.choosing += 1;
-                if sys.max_step() >= t1 - t0 {
+                if self.explicit_is_cheaper(sys.max_step(), t1 - t0) {
                     self.explicit
                         .integrate_from(sys, t0, t1, y, tol, Some(&self.f0))
                 } else {
@@ -191,6 +206,16 @@ impl Stepper {
                 }
             }
         }
+    }
+
+    /// Whether the explicit integrator is the better one for a step of `span` (s) when its
+    /// stability bound is `cap` (s): when the bound allows the whole step, or when the
+    /// accuracy-driven step either integrator last proposed is within the bound (the
+    /// tolerance, not the fast modes, limits the step: there the explicit integrator's higher
+    /// order wins). Otherwise the fast modes would limit it and the implicit one is used.
+    fn explicit_is_cheaper(&self, cap: f64, span: f64) -> bool {
+        let within = |h: f64| h > 0.0 && h <= cap;
+        cap >= span || within(self.explicit.next_step) || within(self.implicit.next_step)
     }
 
     /// Work done by both integrators.
@@ -225,8 +250,8 @@ impl Stepper {
         w.u64(self.choosing);
     }
 
-    fn decode(method: SolverMethod, r: &mut ByteReader) -> Result<Self, String> {
-        let mut st = Stepper::new(method);
+    fn decode(params: &Parameters, r: &mut ByteReader) -> Result<Self, String> {
+        let mut st = Stepper::new(params.method, params.tolerance);
         let read = |r: &mut ByteReader| -> Result<(f64, f64, Stats), String> {
             let (next, last) = (r.f64()?, r.f64()?);
             if !(next.is_finite() && next >= 0.0 && last.is_finite() && last > 0.0) {
@@ -458,7 +483,7 @@ impl<const D: usize> Engine<D> {
             absolute: y.clone(),
             acc: vec![0.0; D * n],
             y,
-            stepper: Stepper::new(params.method),
+            stepper: Stepper::new(params.method, params.tolerance),
             drift,
             anchor: att.position,
         })
@@ -741,7 +766,7 @@ impl<const D: usize> Engine<D> {
         if !anchor.iter().all(|x| x.is_finite()) {
             return Err("attachment anchor must be finite".into());
         }
-        let stepper = Stepper::decode(params.method, r)?;
+        let stepper = Stepper::decode(params, r)?;
         Ok(Engine {
             chain,
             scratch: y.clone(),

@@ -116,12 +116,12 @@ pub const SOLVER_METHOD: EnumType = EnumType {
         (
             "auto",
             1,
-            "per communication step: explicit where its stability bound 0.9 / omega_max allows the whole step, else implicit",
+            "per communication step: explicit where its stability bound 0.9 / omega_max allows the whole step or the tolerance keeps the steps below it anyway, else implicit",
         ),
         (
             "implicit",
             2,
-            "linearly implicit Rosenbrock-W ROS34PW2 (order 3, L-stable): damps the chain's fast modes",
+            "linearly implicit Rosenbrock-W, L-stable: ROS2 (order 2) at solver.tolerance >= 1e-5, ROS34PW2 (order 3) below; damps the chain's fast modes",
         ),
         (
             "explicit",

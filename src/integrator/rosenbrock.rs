@@ -24,53 +24,101 @@
 
 use super::{DEFAULT_BUDGET, IntegrationError, Linearized, Stats};
 
+/// Most stages of a scheme here.
 const S: usize = 4;
-/// The diagonal of the gamma table.
-pub const GAMMA: f64 = 4.358_665_215_084_59e-1;
-// Coefficients of ROS34PW2 (Rang & Angermann, BIT 45 (2005), table 4.2).
-const A: [[f64; S]; S] = [
-    [0.0; S],
-    [8.717_330_430_169_18e-1, 0.0, 0.0, 0.0],
-    [
-        8.445_706_001_536_942e-1,
-        -1.129_906_423_648_418_5e-1,
-        0.0,
-        0.0,
+
+/// A Rosenbrock-W scheme in the standard form of Hairer & Wanner (A, the full lower
+/// triangular gamma table G with constant diagonal, weights b and embedded weights).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Scheme {
+    /// Name, for logs and benchmarks.
+    pub name: &'static str,
+    /// Number of stages (<= 4).
+    pub stages: usize,
+    /// Order of the embedded solution: the local error estimate is O(h^(order + 1)).
+    pub embedded_order: u32,
+    a: [[f64; S]; S],
+    g: [[f64; S]; S],
+    b: [f64; S],
+    b_embedded: [f64; S],
+}
+
+/// The diagonal of ROS34PW2's gamma table.
+const G4: f64 = 4.358_665_215_084_59e-1;
+
+/// ROS34PW2 (Rang & Angermann, BIT 45 (2005)): four stages, order 3 with an embedded order-2
+/// solution, a W-method (order 3 for any Jacobian approximation), L-stable and stiffly
+/// accurate.
+pub const ROS34PW2: Scheme = Scheme {
+    name: "ROS34PW2",
+    stages: 4,
+    embedded_order: 2,
+    a: [
+        [0.0; S],
+        [8.717_330_430_169_18e-1, 0.0, 0.0, 0.0],
+        [
+            8.445_706_001_536_942e-1,
+            -1.129_906_423_648_418_5e-1,
+            0.0,
+            0.0,
+        ],
+        [0.0, 0.0, 1.0, 0.0],
     ],
-    [0.0, 0.0, 1.0, 0.0],
-];
-const G: [[f64; S]; S] = [
-    [GAMMA, 0.0, 0.0, 0.0],
-    [-8.717_330_430_169_18e-1, GAMMA, 0.0, 0.0],
-    [
-        -9.033_805_701_304_408e-1,
-        5.418_067_238_809_533e-2,
-        GAMMA,
-        0.0,
+    g: [
+        [G4, 0.0, 0.0, 0.0],
+        [-8.717_330_430_169_18e-1, G4, 0.0, 0.0],
+        [-9.033_805_701_304_408e-1, 5.418_067_238_809_533e-2, G4, 0.0],
+        [
+            2.421_238_070_609_535e-1,
+            -1.223_250_583_904_514_7,
+            5.452_602_553_351_021e-1,
+            G4,
+        ],
     ],
-    [
+    b: [
         2.421_238_070_609_535e-1,
         -1.223_250_583_904_514_7,
-        5.452_602_553_351_021e-1,
-        GAMMA,
+        1.545_260_255_335_102,
+        G4,
     ],
-];
-const B: [f64; S] = [
-    2.421_238_070_609_535e-1,
-    -1.223_250_583_904_514_7,
-    1.545_260_255_335_102,
-    GAMMA,
-];
-const B_EMBEDDED: [f64; S] = [
-    3.781_090_314_581_937e-1,
-    -9.604_229_221_242_318e-2,
-    0.5,
-    2.179_332_607_542_295e-1,
-];
+    b_embedded: [
+        3.781_090_314_581_937e-1,
+        -9.604_229_221_242_318e-2,
+        0.5,
+        2.179_332_607_542_295e-1,
+    ],
+};
 
-/// The method's coefficients in the transformed variables.
+/// The diagonal of ROS2's gamma table, 1 - 1/sqrt(2).
+const G2: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
+
+/// ROS2 (Verwer, Spee, Blom & Hundsdorfer 1999, with gamma = 1 - 1/sqrt(2)): two stages,
+/// order 2 for any Jacobian approximation, L-stable; the embedded solution is the linearly
+/// implicit Euler step (order 1). From the W-order conditions b1 + b2 = 1, b2 a21 = 1/2,
+/// gamma + b2 gamma21 = 0 and R(inf) = 0 with a21 = 1, b = (1/2, 1/2): gamma21 = -2 gamma and
+/// 2 gamma^2 - 4 gamma + 1 = 0.
+pub const ROS2: Scheme = Scheme {
+    name: "ROS2",
+    stages: 2,
+    embedded_order: 1,
+    a: [[0.0; S], [1.0, 0.0, 0.0, 0.0], [0.0; S], [0.0; S]],
+    g: [
+        [G2, 0.0, 0.0, 0.0],
+        [-2.0 * G2, G2, 0.0, 0.0],
+        [0.0; S],
+        [0.0; S],
+    ],
+    b: [0.5, 0.5, 0.0, 0.0],
+    b_embedded: [1.0, 0.0, 0.0, 0.0],
+};
+
+/// A scheme's coefficients in the transformed variables.
 #[derive(Clone, Debug, PartialEq)]
 struct Tableau {
+    stages: usize,
+    gamma: f64,
+    /// Exponent of the step-size controller, 1 / (embedded order + 1).
+    exponent: f64,
     at: [[f64; S]; S],
     c: [[f64; S]; S],
     m: [f64; S],
@@ -80,34 +128,39 @@ struct Tableau {
 }
 
 impl Tableau {
-    fn new() -> Self {
+    fn new(scheme: &Scheme) -> Self {
+        let s = scheme.stages;
+        let g = &scheme.g;
         // Inverse of the lower triangular G by forward substitution.
         let mut gi = [[0.0; S]; S];
-        for j in 0..S {
-            for i in j..S {
+        for j in 0..s {
+            for i in j..s {
                 let mut acc = if i == j { 1.0 } else { 0.0 };
                 for k in j..i {
-                    acc -= G[i][k] * gi[k][j];
+                    acc -= g[i][k] * gi[k][j];
                 }
-                gi[i][j] = acc / G[i][i];
+                gi[i][j] = acc / g[i][i];
             }
         }
         let mut t = Tableau {
+            stages: s,
+            gamma: g[0][0],
+            exponent: 1.0 / (scheme.embedded_order as f64 + 1.0),
             at: [[0.0; S]; S],
             c: [[0.0; S]; S],
             m: [0.0; S],
             e: [0.0; S],
             alpha: [0.0; S],
         };
-        for i in 0..S {
-            for j in 0..S {
-                t.at[i][j] = (0..S).map(|k| A[i][k] * gi[k][j]).sum();
+        for i in 0..s {
+            for j in 0..s {
+                t.at[i][j] = (0..s).map(|k| scheme.a[i][k] * gi[k][j]).sum();
                 t.c[i][j] = if i == j { 0.0 } else { -gi[i][j] };
             }
-            t.m[i] = (0..S).map(|k| B[k] * gi[k][i]).sum();
-            let embedded: f64 = (0..S).map(|k| B_EMBEDDED[k] * gi[k][i]).sum();
+            t.m[i] = (0..s).map(|k| scheme.b[k] * gi[k][i]).sum();
+            let embedded: f64 = (0..s).map(|k| scheme.b_embedded[k] * gi[k][i]).sum();
             t.e[i] = t.m[i] - embedded;
-            t.alpha[i] = A[i].iter().sum();
+            t.alpha[i] = scheme.a[i].iter().sum();
         }
         t
     }
@@ -140,10 +193,15 @@ impl Default for Rosenbrock {
 }
 
 impl Rosenbrock {
-    /// A stepper with no history.
+    /// A ROS34PW2 stepper with no history.
     pub fn new() -> Self {
+        Self::with(&ROS34PW2)
+    }
+
+    /// A stepper of the given scheme with no history.
+    pub fn with(scheme: &Scheme) -> Self {
         Rosenbrock {
-            tab: Tableau::new(),
+            tab: Tableau::new(scheme),
             u: Default::default(),
             f0: Vec::new(),
             f: Vec::new(),
@@ -239,7 +297,7 @@ impl Rosenbrock {
                 y.copy_from_slice(&self.stage);
                 sys.project(t, y);
                 self.stats.accepted += 1;
-                // PI step control for a local error of order 3 (Hairer & Wanner, beta = 0.04).
+                // PI step control (Hairer & Wanner, beta = 0.04) for the embedded order.
                 let e = err.max(1e-10);
                 let mut fac = 0.9 * e.powf(-1.0 / 3.0 + 0.75 * 0.04) * self.last_error.powf(0.04);
                 fac = fac.clamp(0.2, 5.0);
@@ -260,7 +318,7 @@ impl Rosenbrock {
                 self.stats.rejected += 1;
                 rejected_last = true;
                 let fac = if err.is_finite() {
-                    (0.9 * err.powf(-1.0 / 3.0)).clamp(0.1, 0.9)
+                    (0.9 * err.powf(-self.tab.exponent)).clamp(0.1, 0.9)
                 } else {
                     0.1
                 };
@@ -280,10 +338,11 @@ impl Rosenbrock {
         tol: f64,
     ) -> f64 {
         let n = y.len();
-        if !sys.factor(GAMMA * h) {
+        let gamma = self.tab.gamma;
+        if !sys.factor(gamma * h) {
             return f64::INFINITY;
         }
-        for i in 0..S {
+        for i in 0..self.tab.stages {
             if i > 0 {
                 for k in 0..n {
                     let mut acc = y[k];
@@ -299,9 +358,9 @@ impl Rosenbrock {
             let ui = &mut rest[0];
             let f = if i == 0 { &self.f0 } else { &self.f };
             for k in 0..n {
-                let mut acc = GAMMA * h * f[k];
+                let mut acc = gamma * h * f[k];
                 for j in 0..i {
-                    acc += GAMMA * self.tab.c[i][j] * done[j][k];
+                    acc += gamma * self.tab.c[i][j] * done[j][k];
                 }
                 ui[k] = acc;
             }
@@ -312,7 +371,7 @@ impl Rosenbrock {
         for k in 0..n {
             let mut next = y[k];
             let mut err = 0.0;
-            for j in 0..S {
+            for j in 0..self.tab.stages {
                 next += self.tab.m[j] * self.u[j][k];
                 err += self.tab.e[j] * self.u[j][k];
             }
@@ -373,39 +432,59 @@ mod tests {
     /// (sum b = 1) and stiff accuracy (the last stage is the solution).
     #[test]
     fn tableau_is_consistent() {
-        let t = Tableau::new();
-        assert!((B.iter().sum::<f64>() - 1.0).abs() < 1e-14);
-        assert!((B_EMBEDDED.iter().sum::<f64>() - 1.0).abs() < 1e-14);
+        for sc in [ROS34PW2, ROS2] {
+            assert!(
+                (sc.b.iter().sum::<f64>() - 1.0).abs() < 1e-14,
+                "{}",
+                sc.name
+            );
+            assert!((sc.b_embedded.iter().sum::<f64>() - 1.0).abs() < 1e-14);
+        }
+        let (a, g, b) = (ROS34PW2.a, ROS34PW2.g, ROS34PW2.b);
         for j in 0..S {
             assert!(
-                (A[3][j] + G[3][j] - B[j]).abs() < 1e-14,
+                (a[3][j] + g[3][j] - b[j]).abs() < 1e-14,
                 "stiffly accurate {j}"
             );
         }
-        assert_eq!(t.alpha[3], 1.0);
+        assert_eq!(Tableau::new(&ROS34PW2).alpha[3], 1.0);
+        // ROS2's W-order-2 conditions and L-stability.
+        let (a, g, b) = (ROS2.a, ROS2.g, ROS2.b);
+        assert!((b[1] * a[1][0] - 0.5).abs() < 1e-15);
+        assert!((g[0][0] + b[1] * g[1][0]).abs() < 1e-15);
+        let gam = g[0][0];
+        let r_inf = 1.0 - b[0] / gam - b[1] * (1.0 - (a[1][0] + g[1][0]) / gam) / gam;
+        assert!(r_inf.abs() < 1e-14, "R(inf) = {r_inf}");
     }
 
-    /// Order 3: halving a fixed step divides the error at t = 1 by about 8.
+    /// Order 3 (ROS34PW2) and 2 (ROS2): halving a fixed step divides the error at t = 1 by
+    /// about 8 and 4.
     #[test]
-    fn third_order_convergence() {
-        let run = |steps: usize| {
-            let mut sys = Linear {
-                stiff: 0.0,
-                beta: 0.0,
+    fn convergence_orders() {
+        for (scheme, expected) in [(ROS34PW2, 3.0), (ROS2, 2.0)] {
+            let run = |steps: usize| {
+                let mut sys = Linear {
+                    stiff: 0.0,
+                    beta: 0.0,
+                };
+                let mut y = [1.0, 0.0, 0.0];
+                let mut st = Rosenbrock::with(&scheme);
+                for k in 0..steps {
+                    let h = 1.0 / steps as f64;
+                    st.next_step = h;
+                    st.integrate(&mut sys, k as f64 * h, (k + 1) as f64 * h, &mut y, 1e3)
+                        .unwrap();
+                }
+                ((y[0] - 1f64.cos()).powi(2) + (y[1] + 1f64.sin()).powi(2)).sqrt()
             };
-            let mut y = [1.0, 0.0, 0.0];
-            let mut st = Rosenbrock::new();
-            for k in 0..steps {
-                let h = 1.0 / steps as f64;
-                st.next_step = h;
-                st.integrate(&mut sys, k as f64 * h, (k + 1) as f64 * h, &mut y, 1e3)
-                    .unwrap();
-            }
-            ((y[0] - 1f64.cos()).powi(2) + (y[1] + 1f64.sin()).powi(2)).sqrt()
-        };
-        let (e1, e2) = (run(20), run(40));
-        let order = (e1 / e2).log2();
-        assert!((order - 3.0).abs() < 0.2, "order {order}: {e1:e} {e2:e}");
+            let (e1, e2) = (run(20), run(40));
+            let order = (e1 / e2).log2();
+            assert!(
+                (order - expected).abs() < 0.2,
+                "{}: order {order}: {e1:e} {e2:e}",
+                scheme.name
+            );
+        }
     }
 
     /// A mode with stiffness 1e8 and communication steps of 0.1 s: stable, the slow part

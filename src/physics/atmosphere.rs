@@ -96,18 +96,6 @@ impl Atmosphere {
         }
     }
 
-    /// Air density at geometric altitude `z` (m), kg/m^3, given the density `rho_near` at a
-    /// nearby altitude `z_near` (m): the same value as [`Atmosphere::density`] to a few units
-    /// of round-off, several times cheaper for the small altitude steps between neighbouring
-    /// nodes (see [`isa_density_near`]).
-    #[inline]
-    pub fn density_near(&self, z: f64, z_near: f64, rho_near: f64) -> f64 {
-        match *self {
-            Atmosphere::Constant(rho) => rho,
-            Atmosphere::Isa => isa_density_near(z, z_near, rho_near),
-        }
-    }
-
     /// True when the density does not depend on altitude (callers may skip per-node work).
     pub fn is_uniform(&self) -> bool {
         matches!(self, Atmosphere::Constant(_))
@@ -151,6 +139,84 @@ pub fn isa_density(z: f64) -> f64 {
     p / (R_AIR * t)
 }
 
+/// ISA-1976 densities along a chain: `rho[0]` at `z0` (m) and `rho[i]` at the altitude of node
+/// i, the last component of each `stride`-long entry of `pos` (m), kg/m^3.
+///
+/// The same values as [`isa_density`] at every node to a few ulp times the node count: where
+/// the whole chain lies in one layer (the usual case), node i follows from node i-1 by the
+/// layer's exact density ratio summed as a series (see [`isa_density_near`]), with one
+/// division per node for the geopotential altitude; anything else goes node by node through
+/// [`isa_density_near`].
+pub fn isa_densities(rho: &mut [f64], z0: f64, pos: &[f64], stride: usize) {
+    let n = rho.len() - 1;
+    let h0 = geopotential(z0);
+    let i0 = layer_of(h0);
+    let layer = &LAYERS[i0];
+    let top = if i0 + 1 < LAYERS.len() {
+        LAYERS[i0 + 1].h_base
+    } else {
+        f64::INFINITY
+    };
+    rho[0] = isa_density(z0);
+    let (mut h_prev, mut z_prev) = (h0, z0);
+    let lapse = layer.lapse;
+    let p = if lapse == 0.0 {
+        0.0
+    } else {
+        -G0 / (R_AIR * lapse) - 1.0
+    };
+    let iso = -G0 / (R_AIR * layer.t_base);
+    for i in 1..=n {
+        let z = pos[stride * i - 1];
+        let h = geopotential(z);
+        let x = if !(h >= layer.h_base && h < top) {
+            None
+        } else if lapse == 0.0 {
+            Some(iso * (h - h_prev))
+        } else {
+            let u = lapse * (h - h_prev) / (layer.t_base + lapse * (h_prev - layer.h_base));
+            (u.abs() <= 1e-3).then(|| {
+                p * u
+                    * (1.0
+                        + u * (-0.5 + u * (1.0 / 3.0 + u * (-0.25 + u * (0.2 + u * (-1.0 / 6.0))))))
+            })
+        };
+        rho[i] = match x {
+            Some(x) if x.abs() <= 0.04 && rho[i - 1] > 0.0 => rho[i - 1] * exp_series(x),
+            _ => isa_density_near(z, z_prev, rho[i - 1]),
+        };
+        h_prev = h;
+        z_prev = z;
+    }
+}
+
+/// exp(x) for |x| <= 0.04 by its series: to x^6 when |x| <= 2e-3 (remainder below
+/// 2e-3^7 / 7! ~ 3e-23), else to x^10 (remainder below 0.04^11 / 11! ~ 1e-23).
+#[inline]
+fn exp_series(x: f64) -> f64 {
+    let terms = if x.abs() <= 2e-3 { 6 } else { 10 };
+    let mut sum = INV_FACTORIAL[terms];
+    for c in INV_FACTORIAL[..terms].iter().rev() {
+        sum = sum * x + c;
+    }
+    sum
+}
+
+/// 1/k! for k = 0..=10, the exponential series' coefficients.
+const INV_FACTORIAL: [f64; 11] = [
+    1.0,
+    1.0,
+    1.0 / 2.0,
+    1.0 / 6.0,
+    1.0 / 24.0,
+    1.0 / 120.0,
+    1.0 / 720.0,
+    1.0 / 5040.0,
+    1.0 / 40320.0,
+    1.0 / 362880.0,
+    1.0 / 3628800.0,
+];
+
 /// ISA-1976 density at `z` (m) from the density `rho_near` (kg/m^3) at `z_near` (m).
 ///
 /// Within one layer the density ratio is exact in closed form: (T / T_near)^p with
@@ -159,15 +225,20 @@ pub fn isa_density(z: f64) -> f64 {
 /// exponent <= 0.04) both are summed as series truncated below 1e-18 relative, which avoids a
 /// power function per node; anything else (a layer boundary between the two, a long step)
 /// takes the direct formula. Chained along n nodes the round-off adds up to about n ulp.
+#[inline]
 pub fn isa_density_near(z: f64, z_near: f64, rho_near: f64) -> f64 {
-    let (h, h_near) = (geopotential(z), geopotential(z_near));
+    let h_near = geopotential(z_near);
     let i = layer_of(h_near);
     let layer = &LAYERS[i];
+    // dh = h(z) - h(z_near) without cancellation: R^2 (z - z_near) / ((R + z)(R + z_near)).
+    let (zc, znc) = (z.max(-5_000.0), z_near.max(-5_000.0));
+    let dh =
+        EARTH_RADIUS * EARTH_RADIUS * (zc - znc) / ((EARTH_RADIUS + zc) * (EARTH_RADIUS + znc));
+    let h = h_near + dh;
     let inside = h >= layer.h_base && (i + 1 == LAYERS.len() || h < LAYERS[i + 1].h_base);
     if !inside || rho_near.is_nan() || rho_near <= 0.0 {
         return isa_density(z);
     }
-    let dh = h - h_near;
     let x = if layer.lapse == 0.0 {
         -G0 * dh / (R_AIR * layer.t_base)
     } else {
@@ -184,14 +255,7 @@ pub fn isa_density_near(z: f64, z_near: f64, rho_near: f64) -> f64 {
     if x.abs() > 0.04 {
         return isa_density(z);
     }
-    // exp(x) to x^10 (remainder below 0.04^11 / 11! ~ 1e-23).
-    let mut term = 1.0;
-    let mut sum = 1.0;
-    for k in 1..=10 {
-        term *= x / k as f64;
-        sum += term;
-    }
-    rho_near * sum
+    rho_near * exp_series(x)
 }
 
 #[cfg(test)]
@@ -236,6 +300,23 @@ mod tests {
             worst = worst.max((got / isa_density(z) - 1.0).abs());
         }
         assert!(worst < 5e-14, "{worst:e}");
+        // The chain form over the same nodes, and over a chain hanging across the tropopause.
+        for (z0, dz) in [(0.0, 12.5), (12_000.0, -2.0), (3000.0, -5.5)] {
+            let n = 2000;
+            let pos: Vec<f64> = (1..=n)
+                .flat_map(|k| {
+                    let z = z0 + dz * k as f64 + 0.3 * (k as f64).sin();
+                    [0.0, z]
+                })
+                .collect();
+            let mut rho = vec![0.0; n + 1];
+            isa_densities(&mut rho, z0, &pos, 2);
+            assert_eq!(rho[0], isa_density(z0));
+            for k in 1..=n {
+                let err = (rho[k] / isa_density(pos[2 * k - 1]) - 1.0).abs();
+                assert!(err < 5e-14, "z0 {z0}, node {k}: {err:e}");
+            }
+        }
     }
 
     #[test]

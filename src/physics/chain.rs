@@ -8,7 +8,7 @@
 
 use nalgebra::SVector;
 
-use super::atmosphere::Atmosphere;
+use super::atmosphere::{Atmosphere, isa_densities};
 use super::implicit::{Linearization, LinkData, Matrix, Singular};
 use super::links::LinkSolver;
 
@@ -354,15 +354,8 @@ impl<const D: usize> Chain<D> {
             let rho = p.atmosphere.density(0.0);
             self.ws.rho.iter_mut().for_each(|r| *r = rho);
         } else {
-            // Node to node from the attachment: a short altitude step each (see
-            // `Atmosphere::density_near`).
-            let mut z_prev = att.position[D - 1];
-            self.ws.rho[0] = p.atmosphere.density(z_prev);
-            for i in 1..=n {
-                let z = pos[D * (i - 1) + D - 1];
-                self.ws.rho[i] = p.atmosphere.density_near(z, z_prev, self.ws.rho[i - 1]);
-                z_prev = z;
-            }
+            // Node to node from the attachment (see `atmosphere::isa_densities`).
+            isa_densities(&mut self.ws.rho, att.position[D - 1], pos, D);
         }
         let kn = 0.5 * p.cd_normal * p.diameter;
         let kt = 0.5 * p.cd_tangential * std::f64::consts::PI * p.diameter;

@@ -44,28 +44,26 @@ impl LinkSolver {
             self.c.resize(n, 0.0);
         }
         // Forward sweep. Row k (0-based) couples link k with links k-1 and k+1; the node shared
-        // by links k and k+1 is node k+1 (1-based), with inverse mass inv_mass[k + 1].
+        // by links k and k+1 is node k+1 (1-based), with inverse mass inv_mass[k + 1]. Row k's
+        // lower entry equals row k-1's upper one (the matrix is symmetric).
         let mut prev_c = 0.0;
         let mut prev_x = 0.0;
+        let mut lower = 0.0;
         for k in 0..n {
             let diag = dirs[k].norm_squared() * (inv_mass[k + 1] + inv_mass[k]);
-            let lower = if k > 0 {
-                -dirs[k].dot(&dirs[k - 1]) * inv_mass[k]
-            } else {
-                0.0
-            };
             let upper = if k + 1 < n {
                 -dirs[k].dot(&dirs[k + 1]) * inv_mass[k + 1]
             } else {
                 0.0
             };
-            let denom = diag - lower * prev_c;
-            let ck = upper / denom;
-            let xk = (rhs[k] - lower * prev_x) / denom;
+            let inv = 1.0 / (diag - lower * prev_c);
+            let ck = upper * inv;
+            let xk = (rhs[k] - lower * prev_x) * inv;
             self.c[k] = ck;
             rhs[k] = xk;
             prev_c = ck;
             prev_x = xk;
+            lower = upper;
         }
         // Back substitution.
         for k in (0..n.saturating_sub(1)).rev() {
