@@ -5,10 +5,11 @@
 
 Every run goes through the packaged FMU (a private copy of target/fmu/Tether.fmu in out/bench/,
 so a re-packaging by someone else during the run does not change it) with FMPy's FMU2Slave, a
-communication step of 0.1 s, and all inputs set at every step in one fmi2SetReal call (the
-airship position, velocity and acceleration exactly; for the circle scenes also jerk and snap
-through fmi2SetRealInputDerivatives, so the attachment follows its path to O(h^5) inside a step)
-and four outputs got in one fmi2GetReal call.
+communication step of 0.1 s, and the usual master loop: at the start of every step all inputs
+set in one fmi2SetReal call (the airship position, velocity and acceleration exactly; for the
+circle scenes also jerk and snap through fmi2SetRealInputDerivatives, so the attachment follows
+its path to O(h^5) inside a step), fmi2DoStep, then four outputs got in one fmi2GetReal call.
+The scene inputs are tabulated before the clock starts (the master's own work is not timed).
 
 Scenes
   hover    the seed paper's planar hover: model.planar = true, 550 m, airship on a circle of
@@ -57,13 +58,19 @@ the section says so and the run goes on.
 """
 
 import argparse
-import csv
-import datetime
-import hashlib
-import importlib
-import multiprocessing as mp
 import os
-import platform
+
+# One BLAS thread: OpenBLAS's idle worker threads spin and would count as CPU time of the
+# process that is timing the FMU (process_time covers all its threads).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import csv  # noqa: E402
+import datetime  # noqa: E402
+import hashlib  # noqa: E402
+import importlib  # noqa: E402
+import multiprocessing as mp  # noqa: E402
+import platform  # noqa: E402
 import shutil
 import sys
 import time
@@ -81,6 +88,11 @@ OUT = os.path.join(ROOT, "out", "bench")
 FMU_COPY = os.path.join(OUT, "Tether.fmu")
 STEP = 0.1
 G = 9.80665
+# solver.method items: the grid runs the default (auto: the implicit Rosenbrock-W integrator
+# wherever the explicit one's stability bound is below the step); references, their
+# convergence runs and the "explicit" family use Dormand-Prince 5(4), which resolves every mode.
+METHOD_AUTO, METHOD_IMPLICIT, METHOD_EXPLICIT = 1, 2, 3
+EXPLICIT_TOL = 1e-5
 
 AIRSHIP = ["airship.x", "airship.y", "airship.z", "airship.vx", "airship.vy", "airship.vz",
            "airship.ax", "airship.ay", "airship.az"]
@@ -179,6 +191,7 @@ def run_point(task):
     params = dict(sc["params"](n))
     params["solver.tolerance"] = tol
     params["solver.max_steps"] = task.get("max_steps", 2_000_000)
+    params["solver.method"] = task.get("method", METHOD_AUTO)
     params.update(task.get("extra", {}))
     nostep = task.get("nostep", False)
     res = dict(task)
@@ -209,23 +222,41 @@ def run_point(task):
         t_rec[0] = 0.0
         rec[0] = f.getReal(vout)
         budget = task.get("budget", np.inf)
+        # The scene's inputs are the master's work, not the FMU's: tabulated before the clock
+        # starts, as the C arrays the FMI calls take (the calls go through FMPy's wrappers of
+        # the C functions, which check every status, without its per-call list conversions).
+        from fmpy.fmi2 import fmi2Integer, fmi2Real, fmi2ValueReference
+        table = [sc["inputs"](k * STEP) for k in range(steps + 1)]
+        c_in = [(fmi2Real * len(vin))(*[float(x) for x in v]) for v, _ in table]
+        c_der = [None if d is None else (fmi2Real * len(d))(*[float(x) for x in d])
+                 for _, d in table]
+        c_vin = (fmi2ValueReference * len(vin))(*vin)
+        c_vout = (fmi2ValueReference * len(vout))(*vout)
+        c_vder = (fmi2ValueReference * len(vder))(*vder)
+        c_orders = (fmi2Integer * len(orders))(*orders)
+        c_vrate = (fmi2ValueReference * 1)(vrate)
+        c_rate = (fmi2Real * 1)()
+        out = (fmi2Real * len(vout))()
+        comp = f.component
+        set_real, get_real, set_der = f.fmi2SetReal, f.fmi2GetReal, f.fmi2SetRealInputDerivatives
+        do_step = f.fmi2DoStep
         c0 = time.process_time()
         for k in range(1, steps + 1):
-            t = (k - 1) * STEP
-            _, der = sc["inputs"](t)
-            if der is not None:
-                f.setRealInputDerivatives(vder, orders, der)
+            # The usual master loop: inputs at the step's start (with their derivatives),
+            # fmi2DoStep, outputs at its end.
+            set_real(comp, c_vin, len(vin), c_in[k - 1])
+            if c_der[k - 1] is not None:
+                set_der(comp, c_vder, len(vder), c_orders, c_der[k - 1])
             if schedule is not None:
                 rate = schedule(fmu)
-                f.setReal([vrate], [rate])
+                c_rate[0] = rate
+                set_real(comp, c_vrate, 1, c_rate)
                 rates[k - 1] = rate
-            if nostep:
-                fmu.time += STEP
-            else:
-                fmu.step(STEP)
-            values, _ = sc["inputs"](k * STEP)
-            f.setReal(vin, values)
-            rec[k] = f.getReal(vout)
+            if not nostep:
+                do_step(comp, fmu.time, STEP, 1)
+            fmu.time += STEP
+            get_real(comp, c_vout, len(vout), out)
+            rec[k] = out
             t_rec[k] = k * STEP
             if k % 20 == 0 and time.process_time() - c0 > budget:
                 status = "budget"
@@ -293,7 +324,9 @@ def cost_guess(task):
     """Rough CPU seconds, to start the long runs first."""
     n = task["n"]
     sp = 1.0 if SCENES[task["scene"]]["params"](1).get("model.planar", False) else 2.0
-    return task["stop"] * (3e-4 + sp * 4e-7 * n * n * (1 + 0.1 * -np.log10(task["tol"])))
+    if task.get("method", METHOD_AUTO) == METHOD_EXPLICIT:
+        return task["stop"] * (3e-4 + sp * 4e-7 * n * n * (1 + 0.1 * -np.log10(task["tol"])))
+    return task["stop"] * (3e-4 + sp * 5e-6 * n * (1 + 0.3 * -np.log10(task["tol"])))
 
 
 def run_all(tasks, jobs, what):
@@ -421,14 +454,16 @@ def main():
         for n in P["segments"]:
             for tol in P["tolerances"]:
                 tasks.append(dict(base, n=n, tol=tol, kind="grid"))
-        big = dict(base, budget=np.inf)
+            tasks.append(dict(base, n=n, tol=EXPLICIT_TOL, kind="explicit",
+                              method=METHOD_EXPLICIT, label="explicit"))
+        big = dict(base, budget=np.inf, method=METHOD_EXPLICIT)
         tasks.append(dict(big, n=nref, tol=tref, kind="reference"))
         tasks.append(dict(big, n=nref // 2, tol=tref, kind="conv-n"))
         tasks.append(dict(big, n=nref, tol=tref * 10, kind="conv-tol"))
         tasks.append(dict(base, n=1, tol=1e-6, kind="overhead-1"))
         tasks.append(dict(base, n=1, tol=1e-6, kind="overhead-io", nostep=True))
         if s == "hover":
-            tasks.append(dict(base, n=100, tol=tref, kind="ref-n100"))
+            tasks.append(dict(base, n=100, tol=tref, kind="ref-n100", method=METHOD_EXPLICIT))
     print(f"grid: {len(tasks)} runs")
     results = run_all(tasks, args.jobs, "grid")
 
@@ -512,6 +547,8 @@ def main():
              {"tether.cd_normal": 0.0, "tether.cd_tangential": 0.0, "body.cd_area": 0.0}),
             ("constant density (env.atmosphere = constant)", 100, {"env.atmosphere": 1}),
             ("50 segments", 50, {}),
+            ("explicit integrator (solver.method = explicit)", 100,
+             {"solver.method": METHOD_EXPLICIT}),
         ]
         io = None
         t0 = time.time()
@@ -660,10 +697,17 @@ def write_outputs(D):
               f"the machine slows the wall time; CPU times are per process)")
     md.append(f"- FMU: private copy of target/fmu/Tether.fmu, sha256 {D['fmu_hash']}..., built "
               f"from {D['rev']} (at the start of the run)")
-    md.append(f"- communication step {STEP} s for every run; all inputs set each step (airship "
-              f"position, velocity, acceleration exact; circle scenes also jerk and snap by "
-              f"fmi2SetRealInputDerivatives); outputs body.x/y/z and top.tension got each step")
-    md.append("- CPU = time.process_time around the stepping loop (FMU plus FMPy/Python), per "
+    md.append(f"- communication step {STEP} s for every run; the usual master loop: all inputs "
+              f"set at the start of each step (airship position, velocity, acceleration exact; "
+              f"circle scenes also jerk and snap by fmi2SetRealInputDerivatives), fmi2DoStep, "
+              f"then outputs body.x/y/z and top.tension got at its end")
+    md.append("- integrators: the grid, scaling and options runs use the default solver.method = "
+              "auto (per communication step the explicit Dormand-Prince 5(4) where its "
+              "stability bound 0.9/omega_max allows the whole step, else the linearly implicit "
+              "Rosenbrock-W ROS34PW2); the references, their convergence runs and the "
+              f"'explicit' rows (tolerance {EXPLICIT_TOL:g}) use the explicit integrator, which "
+              "resolves every mode of the chain")
+    md.append("- CPU = time.process_time around the stepping loop (FMU plus the FMPy calls; the scene inputs are tabulated before the clock starts), per "
               "simulated second; real-time factor = simulated s / CPU s")
     md.append(f"- errors against the reference ({nref} segments, tolerance {tref:g}) at every "
               "communication point: body = max |body - ref| (3-D distance), tension = "
@@ -764,6 +808,18 @@ def write_outputs(D):
                          r["status"] if r["status"] == "ok" else f"{r['status']} ({r['simulated']:.0f} s)"])
         md.append(table(["segments", "tolerance", "CPU ms / sim s", "real time x",
                          "evaluations / sim s", "body error", "tension error", "status"], rows))
+        ex = sorted((r for r in by[s] if r["kind"] == "explicit"), key=lambda r: r["n"])
+        if ex:
+            md.append(f"\nThe explicit integrator (solver.method = explicit, tolerance "
+                      f"{EXPLICIT_TOL:g}) on the same scene, for comparison:\n")
+            rows = []
+            for r in ex:
+                c = per_s(r, "cpu")
+                rows.append([r["n"], fmt(1e3 * c, ".3g"), fmt(1 / c if c else np.nan, ".0f"),
+                             fmt(per_s(r, "evaluations"), ".0f"), fmt_len(r.get("body_err", np.nan)),
+                             fmt(r.get("tension_err", np.nan), ".2e"), r["status"]])
+            md.append(table(["segments", "CPU ms / sim s", "real time x", "evaluations / sim s",
+                             "body error", "tension error", "status"], rows))
         if s == "hover" and D["same_n"]:
             md.append("\nAt 100 segments against the 100-segment model's own converged solution "
                       f"(tolerance {tref:g}): " + ", ".join(
@@ -907,6 +963,12 @@ def plots(D):
             for r, xi, yi in zip(pts, x, y):
                 ax.annotate(str(r["n"]), (xi, yi), fontsize=7, xytext=(3, 3),
                             textcoords="offset points")
+        ex = sorted((r for r in by[s] if r["kind"] == "explicit"
+                     and np.isfinite(r.get("body_err", np.nan)) and r["body_err"] > 0),
+                    key=lambda r: r["n"])
+        if ex:
+            ax.loglog([per_s(r, "cpu") for r in ex], [r["body_err"] for r in ex], "k^--",
+                      ms=4, label=f"explicit, tol {EXPLICIT_TOL:g}")
         for acc in (1.0, 0.1, 0.01, 0.001):
             ax.axhline(acc, color="0.8", lw=0.7, zorder=0)
         ax.set(xlabel="CPU s per simulated s", ylabel="max body position error [m]",
@@ -939,6 +1001,11 @@ def plots(D):
         ax.loglog(ns, ref * (ns / n0) ** 1.2, color="0.7", lw=0.8, label="slope 1.2 (goal)")
         ax.loglog(ns, ref * (ns / n0) ** 2, color="0.85", lw=0.8, label="slope 2")
         ax.axhline(1.0, color="r", lw=0.6, label="real time")
+        ex = sorted((r for r in D["by"].get("hover", []) if r["kind"] == "explicit"
+                     and r["status"] == "ok"), key=lambda r: r["n"])
+        if ex:
+            ax.loglog([r["n"] for r in ex], [per_s(r, "cpu") for r in ex], "k^--", ms=4,
+                      label=f"explicit integrator (grid, tol {EXPLICIT_TOL:g})")
     ax.set(xlabel="segments", ylabel="CPU s per simulated s",
            title="planar hover, tolerance 1e-6, step 0.1 s")
     ax.legend(fontsize=8)
