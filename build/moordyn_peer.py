@@ -311,9 +311,9 @@ FMU = {"path": None}
 
 
 def fmu_run(params, stop, step=FMU_STEP):
-    """The scene through Tether.fmu at communication step `step`, inputs set each step
-    (position, velocity, acceleration exactly; jerk and snap by fmi2SetRealInputDerivatives),
-    as build/bench.py drives it. Returns dict: t, rel (body - attachment), tension, cpu,
+    """The scene through Tether.fmu at communication step `step`, inputs set at the start of each
+    step (position, velocity, acceleration exactly; jerk and snap by
+    fmi2SetRealInputDerivatives), as build/bench.py drives it. Returns dict: t, rel (body - attachment), tension, cpu,
     evaluations, status."""
     p = dict(FMU_BASE)
     p.update(params)
@@ -337,14 +337,27 @@ def fmu_run(params, stop, step=FMU_STEP):
         v0, _ = values(0.0)
         fmu.initialize(parameters=p, inputs=dict(zip(FMU_INPUTS, v0)))
         rec[0] = f.getReal(vout)
+        # As build/bench.py: the inputs tabulated as C arrays before the clock starts, the usual
+        # master loop (inputs and their derivatives, fmi2DoStep, outputs) through FMPy's
+        # wrappers of the C functions.
+        from fmpy.fmi2 import fmi2Integer, fmi2Real, fmi2ValueReference
+        table = [values(k * step) for k in range(n + 1)]
+        c_in = [(fmi2Real * len(vin))(*[float(x) for x in v]) for v, _ in table]
+        c_der = [(fmi2Real * len(d))(*[float(x) for x in d]) for _, d in table]
+        c_vin = (fmi2ValueReference * len(vin))(*vin)
+        c_vout = (fmi2ValueReference * len(vout))(*vout)
+        c_vder = (fmi2ValueReference * len(vder))(*vder)
+        c_orders = (fmi2Integer * len(orders))(*orders)
+        out = (fmi2Real * len(vout))()
+        comp = f.component
         c0 = time.process_time()
         for k in range(1, n + 1):
-            _, der = values((k - 1) * step)
-            f.setRealInputDerivatives(vder, orders, der)
-            fmu.step(step)
-            v, _ = values(k * step)
-            f.setReal(vin, v)
-            rec[k] = f.getReal(vout)
+            f.fmi2SetReal(comp, c_vin, len(vin), c_in[k - 1])
+            f.fmi2SetRealInputDerivatives(comp, c_vder, len(vder), c_orders, c_der[k - 1])
+            f.fmi2DoStep(comp, fmu.time, step, 1)
+            fmu.time += step
+            f.fmi2GetReal(comp, c_vout, len(vout), out)
+            rec[k] = out
         cpu = time.process_time() - c0
         evaluations = fmu.get_integer("solver.evaluations")[0]
         fmu.close()

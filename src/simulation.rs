@@ -149,8 +149,10 @@ struct Stepper {
     method: SolverMethod,
     explicit: Dopri5,
     implicit: Rosenbrock,
-    /// Evaluations made to choose (Auto), s.
+    /// Evaluations made to choose (Auto).
     choosing: u64,
+    /// The integrator Auto used last (its step memory decides the next choice).
+    last_explicit: Option<bool>,
     f0: Vec<f64>,
 }
 
@@ -173,6 +175,7 @@ impl Stepper {
             explicit: Dopri5::new(),
             implicit: Rosenbrock::with(scheme),
             choosing: 0,
+            last_explicit: None,
             f0: Vec::new(),
         }
     }
@@ -197,7 +200,9 @@ impl Stepper {
                 self.f0.resize(y.len(), 0.0);
                 sys.rhs(t0, y, &mut self.f0);
                 self.choosing += 1;
-                if self.explicit_is_cheaper(sys.max_step(), t1 - t0) {
+                let explicit = self.explicit_is_cheaper(sys.max_step(), t1 - t0);
+                self.last_explicit = Some(explicit);
+                if explicit {
                     self.explicit
                         .integrate_from(sys, t0, t1, y, tol, Some(&self.f0))
                 } else {
@@ -210,12 +215,18 @@ impl Stepper {
 
     /// Whether the explicit integrator is the better one for a step of `span` (s) when its
     /// stability bound is `cap` (s): when the bound allows the whole step, or when the
-    /// accuracy-driven step either integrator last proposed is within the bound (the
-    /// tolerance, not the fast modes, limits the step: there the explicit integrator's higher
-    /// order wins). Otherwise the fast modes would limit it and the implicit one is used.
+    /// integrator used last proposes a next step within the bound (the tolerance, not the
+    /// fast modes, limits the step: there the explicit integrator's higher order wins; the
+    /// explicit one's proposal is below its bound only when its error, not the bound, set
+    /// it). Otherwise the fast modes would limit it and the implicit one is used.
     fn explicit_is_cheaper(&self, cap: f64, span: f64) -> bool {
         let within = |h: f64| h > 0.0 && h <= cap;
-        cap >= span || within(self.explicit.next_step) || within(self.implicit.next_step)
+        cap >= span
+            || match self.last_explicit {
+                Some(true) => within(self.explicit.next_step),
+                Some(false) => within(self.implicit.next_step),
+                None => false,
+            }
     }
 
     /// Work done by both integrators.
@@ -248,6 +259,11 @@ impl Stepper {
             }
         }
         w.u64(self.choosing);
+        w.u64(match self.last_explicit {
+            None => 0,
+            Some(false) => 1,
+            Some(true) => 2,
+        });
     }
 
     fn decode(params: &Parameters, r: &mut ByteReader) -> Result<Self, String> {
@@ -275,6 +291,12 @@ impl Stepper {
             st.implicit.stats,
         ) = read(r)?;
         st.choosing = r.u64()?;
+        st.last_explicit = match r.u64()? {
+            0 => None,
+            1 => Some(false),
+            2 => Some(true),
+            x => return Err(format!("integrator choice {x} is not one")),
+        };
         Ok(st)
     }
 

@@ -115,9 +115,11 @@ fn jacobians<const D: usize>(n: usize, drag: bool, rate: f64) -> (DMatrix<f64>, 
     (j_chain, j_fd)
 }
 
+/// Largest difference over the given columns, each relative to its own largest entry (with a
+/// floor of 1e-9 of the whole matrix's for columns that are all but zero).
 fn worst(a: &DMatrix<f64>, b: &DMatrix<f64>, cols: std::ops::Range<usize>) -> f64 {
-    let scale = b.amax();
-    cols.map(|j| (a.column(j) - b.column(j)).amax() / scale)
+    let floor = 1e-9 * b.amax();
+    cols.map(|j| (a.column(j) - b.column(j)).amax() / b.column(j).amax().max(floor))
         .fold(0.0, f64::max)
 }
 
@@ -146,9 +148,8 @@ fn drag_velocity_columns_are_exact() {
     let (a, b) = jacobians::<3>(4, true, 0.0);
     let m = a.ncols() / 2;
     let ev = worst(&a, &b, m..2 * m);
-    let ep = worst(&a, &b, 0..m);
-    println!("drag: velocity columns {ev:.2e}, position columns (drag part left out) {ep:.2e}");
-    assert!(ev < 1e-7, "{ev:e}");
+    println!("drag: velocity columns {ev:.2e}");
+    assert!(ev < 1e-6, "{ev:e}");
 }
 
 /// The paper's planar hover (airship on a 5 m circle, 40 s period, at 3000 m; 0.1 s

@@ -2,9 +2,9 @@
 //!
 //! - [`dopri5`]: explicit Dormand-Prince 5(4); resolves every mode, so its step is bounded by the
 //!   fastest one (see [`System::max_step`]);
-//! - [`rosenbrock`]: the linearly implicit Rosenbrock-W method ROS34PW2 (order 3, L-stable);
-//!   one linear solve with an approximate Jacobian per stage, so fast, irrelevant modes are
-//!   damped instead of resolved.
+//! - [`rosenbrock`]: the linearly implicit Rosenbrock-W methods ROS34PW2 (order 3) and ROS2
+//!   (order 2), both L-stable; one linear solve with an approximate Jacobian per stage, so
+//!   fast, irrelevant modes are damped instead of resolved.
 //!
 //! Both take as many internal steps as their error control needs between two communication
 //! points and land exactly on the end time. After every accepted step the system may project

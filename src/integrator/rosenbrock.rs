@@ -1,10 +1,12 @@
-//! The linearly implicit Rosenbrock-W method ROS34PW2 (Rang & Angermann 2005): four stages,
-//! order 3 with an embedded order-2 solution, L-stable and stiffly accurate.
+//! Linearly implicit Rosenbrock-W methods: ROS34PW2 (Rang & Angermann 2005; four stages, order
+//! 3 with an embedded order-2 solution, L-stable and stiffly accurate) and ROS2 (two stages,
+//! order 2, L-stable, the linearly implicit Euler step as its embedded solution).
 //!
 //! A W-method keeps its order for any approximation J of the Jacobian (J only decides what is
 //! treated implicitly), so the chain can hand it the exact linearization of its stiff link
-//! forces and leave out slow terms. Each step costs one factorization of I - gamma h J, three
-//! new right-hand sides and four solves; modes faster than 1/h are damped, not resolved,
+//! forces and leave out slow terms. A step costs one factorization of I - gamma h J and, per
+//! stage, one solve and (after the first) one right-hand side: ROS34PW2 three new right-hand
+//! sides and four solves, ROS2 one and two. Modes faster than 1/h are damped, not resolved,
 //! and the step follows the accuracy of the motion that matters, not the fastest mode.
 //!
 //! Implemented in the transformed variables u_i = sum_j gamma_ij k_j (Hairer & Wanner, Solving
@@ -299,14 +301,21 @@ impl Rosenbrock {
                 self.stats.accepted += 1;
                 // PI step control (Hairer & Wanner, beta = 0.04) for the embedded order.
                 let e = err.max(1e-10);
-                let mut fac = 0.9 * e.powf(-1.0 / 3.0 + 0.75 * 0.04) * self.last_error.powf(0.04);
+                let k = self.tab.exponent;
+                let mut fac = 0.9 * e.powf(-k + 0.75 * 0.04) * self.last_error.powf(0.04);
                 fac = fac.clamp(0.2, 5.0);
                 if rejected_last {
                     fac = fac.min(1.0);
                 }
                 self.last_error = e;
                 rejected_last = false;
-                h = h.max(h_try) * fac;
+                // A last step shortened to land on t1 says little about longer ones: the
+                // proposal it earns never exceeds the one it replaces.
+                h = if h_try < h {
+                    h.min(h_try * fac).max(h_try)
+                } else {
+                    h_try * fac
+                };
                 if last {
                     self.next_step = h;
                     return Ok(());
@@ -391,10 +400,74 @@ mod tests {
     use super::*;
     use crate::integrator::System;
 
-    /// y' = A y with a stiff and a slow oscillatory block, exact Jacobian.
+    /// y' = A y with a stiff and a slow oscillatory block; the solves use the exact Jacobian.
     struct Linear {
         stiff: f64,
         beta: f64,
+    }
+
+    /// y' = -y + sin(3 t) + y^2 / 4 (non-autonomous and nonlinear), solved with a wrong
+    /// Jacobian: `jac` times the true linear part -1 (0: no Jacobian at all).
+    struct Forced {
+        jac: f64,
+        beta: f64,
+    }
+    impl System for Forced {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+            dy[0] = -y[0] + (3.0 * t).sin() + 0.25 * y[0] * y[0];
+        }
+        fn scale(&self, s: &mut [f64]) {
+            s[0] = 1.0;
+        }
+    }
+    impl Linearized for Forced {
+        fn linearize(&mut self, _t: f64, _y: &[f64], _dy: &[f64]) {}
+        fn factor(&mut self, beta: f64) -> bool {
+            self.beta = beta;
+            true
+        }
+        fn solve(&mut self, x: &mut [f64]) {
+            x[0] /= 1.0 + self.beta * self.jac;
+        }
+    }
+
+    /// The W property the chain relies on: the order holds with any Jacobian approximation
+    /// (none, half, the exact linear part without the nonlinear term) and with time entering
+    /// only through f (the stage times alpha_i h). Reference: the same problem with 1e5
+    /// steps of ROS34PW2 (error below 1e-15).
+    #[test]
+    fn order_holds_for_any_jacobian_and_forcing() {
+        let run = |scheme: &Scheme, jac: f64, steps: usize| {
+            let mut sys = Forced { jac, beta: 0.0 };
+            let mut y = [0.5];
+            let mut st = Rosenbrock::with(scheme);
+            let h = 2.0 / steps as f64;
+            for k in 0..steps {
+                st.next_step = h;
+                st.integrate(&mut sys, k as f64 * h, (k + 1) as f64 * h, &mut y, 1e3)
+                    .unwrap();
+            }
+            y[0]
+        };
+        let exact = run(&ROS34PW2, 1.0, 100_000);
+        for (scheme, expected) in [(ROS34PW2, 3.0), (ROS2, 2.0)] {
+            for jac in [0.0, 0.5, 1.0] {
+                let (e1, e2) = (
+                    (run(&scheme, jac, 40) - exact).abs(),
+                    (run(&scheme, jac, 80) - exact).abs(),
+                );
+                let order = (e1 / e2).log2();
+                // At least the method's order (a lucky J may cancel the leading error term).
+                assert!(
+                    order > expected - 0.25,
+                    "{} with J = {jac} x exact: order {order} ({e1:e}, {e2:e})",
+                    scheme.name
+                );
+            }
+        }
     }
     impl System for Linear {
         fn dim(&self) -> usize {

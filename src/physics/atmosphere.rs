@@ -159,6 +159,9 @@ pub fn isa_densities(rho: &mut [f64], z0: f64, pos: &[f64], stride: usize) {
     };
     rho[0] = isa_density(z0);
     let (mut h_prev, mut z_prev) = (h0, z0);
+    // Whether node i-1 lies in the layer too (node 0 does by construction): the layer's ratio
+    // needs both ends in it.
+    let mut prev_inside = true;
     let lapse = layer.lapse;
     let p = if lapse == 0.0 {
         0.0
@@ -169,7 +172,8 @@ pub fn isa_densities(rho: &mut [f64], z0: f64, pos: &[f64], stride: usize) {
     for i in 1..=n {
         let z = pos[stride * i - 1];
         let h = geopotential(z);
-        let x = if !(h >= layer.h_base && h < top) {
+        let inside = h >= layer.h_base && h < top;
+        let x = if !(inside && prev_inside) {
             None
         } else if lapse == 0.0 {
             Some(iso * (h - h_prev))
@@ -187,6 +191,7 @@ pub fn isa_densities(rho: &mut [f64], z0: f64, pos: &[f64], stride: usize) {
         };
         h_prev = h;
         z_prev = z;
+        prev_inside = inside;
     }
 }
 
@@ -301,11 +306,18 @@ mod tests {
         }
         assert!(worst < 5e-14, "{worst:e}");
         // The chain form over the same nodes, and over a chain hanging across the tropopause.
-        for (z0, dz) in [(0.0, 12.5), (12_000.0, -2.0), (3000.0, -5.5)] {
+        // The last one zig-zags across the tropopause (11 km geopotential, about 11 019 m
+        // geometric) from just below it: nodes leave the attachment's layer and come back.
+        for (z0, dz, wiggle) in [
+            (0.0, 12.5, 0.3),
+            (12_000.0, -2.0, 0.3),
+            (3000.0, -5.5, 0.3),
+            (11_015.0, 0.0, 9.0),
+        ] {
             let n = 2000;
             let pos: Vec<f64> = (1..=n)
                 .flat_map(|k| {
-                    let z = z0 + dz * k as f64 + 0.3 * (k as f64).sin();
+                    let z = z0 + dz * k as f64 + wiggle * (k as f64).sin();
                     [0.0, z]
                 })
                 .collect();

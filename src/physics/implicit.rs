@@ -76,7 +76,10 @@ impl<const D: usize> Block<D> {
         let kib = ki * self.b;
         let cki = ki.transpose() * self.c;
         let s = self.a - self.c.dot(&kib);
-        if s == 0.0 || !s.is_finite() {
+        // Cancellation down to 1e-10 of the terms' size counts as singular (a reel-in step
+        // can bring the link row's g . d near 0): the caller then tries a smaller step.
+        let size = self.a.abs() + self.c.norm() * kib.norm();
+        if !s.is_finite() || s.abs() <= 1e-10 * size {
             return None;
         }
         let inv = Block {

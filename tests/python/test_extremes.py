@@ -685,7 +685,7 @@ def test_chain_24_hour_hover_decays_to_periodic_and_stays_rigid(make):
     first = scene(0.0)
     first["wind.vx"] = 5.0
     t = make()
-    t.initialize(parameters={"tether.segments": 5}, inputs=first)
+    t.initialize(parameters={"tether.segments": 5, "solver.tolerance": 1e-8}, inputs=first)
     t.set_values({"wind.vx": 0.0})
     w = (M0 + MU * L0) * G
     offsets, tensions = [], []
@@ -708,10 +708,10 @@ def test_chain_24_hour_hover_decays_to_periodic_and_stays_rigid(make):
     # the start really swings (seen 17 m within the first circle) ...
     assert np.max(change[:per]) > 1.0
     # ... and drag damps it to the forced periodic response: in the second half of the day the
-    # motion repeats every circle to within the integration error at solver.tolerance 1e-6:
-    # 1e-5 m (seen 1.0e-6 m with the implicit integrator that `auto` picks for 10 s steps;
-    # 4e-11 m with the explicit one, whose stability-bound steps sit far inside the tolerance)
-    assert np.max(change[len(change) // 2:]) < 1e-5
+    # motion repeats every circle to 1e-6 m (seen 2e-11 m at solver.tolerance 1e-8, set so that
+    # the integration error stays far below the check; at the default 1e-6 the repeat is only
+    # as good as the 1e-6 x 550 m per-step error allowance: seen 3e-4 m)
+    assert np.max(change[len(change) // 2:]) < 1e-6
     # the forced lean is the quasi-static L a / g of the circle's acceleration a = r w^2
     # (0.123 m), within 10 % for the dynamic amplification (~1 %) and the drag of the 0.2 m/s
     # motion (seen 0.1256 m, +2 %)
