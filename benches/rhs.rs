@@ -1,5 +1,6 @@
 //! Where the cost goes: one right-hand-side evaluation of the chain (ns per node), the
-//! projection, and the FMI overhead of one communication step, measured with criterion.
+//! projection, the implicit integrator's linear algebra, and the FMI overhead of one
+//! communication step, measured with criterion.
 //!
 //! `cargo bench --bench rhs` (add `-- --quick` for a short run).
 
@@ -69,6 +70,26 @@ fn projection(c: &mut Criterion) {
     });
 }
 
+fn implicit_solve(c: &mut Criterion) {
+    // The implicit integrator's linear algebra on 100 spatial segments: capturing the
+    // linearization, factoring I - beta J (once per step) and one solve (once per stage).
+    let (mut chain, pos, vel) = chain_state(100, AtmosphereKind::Isa, true);
+    let att = Attachment::at_rest(Vector::<3>::new(0.0, 0.0, 3000.0));
+    let wind = Vector::<3>::new(5.0, 0.0, 0.0);
+    let mut acc = vec![0.0; 300];
+    chain.evaluate(&att, &wind, &pos, &vel, &mut acc);
+    c.bench_function("implicit/linearize/100", |b| {
+        b.iter(|| chain.linearize(&att, &wind, black_box(&pos), black_box(&vel), &acc))
+    });
+    c.bench_function("implicit/factor/100", |b| {
+        b.iter(|| chain.factor(black_box(0.04)).unwrap())
+    });
+    let (mut x, mut y) = (pos.clone(), vel.clone());
+    c.bench_function("implicit/solve/100", |b| {
+        b.iter(|| chain.solve_linear(black_box(&mut x), black_box(&mut y)))
+    });
+}
+
 fn communication_step(c: &mut Criterion) {
     // One 0.02 s step of the hover scene through the Rust API (Simulation::step) and the
     // same through the exported C functions: the difference is the FMI overhead.
@@ -86,5 +107,11 @@ fn communication_step(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, evaluation, projection, communication_step);
+criterion_group!(
+    benches,
+    evaluation,
+    projection,
+    implicit_solve,
+    communication_step
+);
 criterion_main!(benches);

@@ -703,8 +703,9 @@ def write_outputs(D):
               f"then outputs body.x/y/z and top.tension got at its end")
     md.append("- integrators: the grid, scaling and options runs use the default solver.method = "
               "auto (per communication step the explicit Dormand-Prince 5(4) where its "
-              "stability bound 0.9/omega_max allows the whole step, else the linearly implicit "
-              "Rosenbrock-W ROS34PW2); the references, their convergence runs and the "
+              "stability bound 0.9/omega_max allows the whole step or the tolerance keeps the "
+              "steps below it, else the linearly implicit Rosenbrock-W: ROS2 at tolerances "
+              ">= 1e-5, ROS34PW2 below); the references, their convergence runs and the "
               f"'explicit' rows (tolerance {EXPLICIT_TOL:g}) use the explicit integrator, which "
               "resolves every mode of the chain")
     md.append("- CPU = time.process_time around the stepping loop (FMU plus the FMPy calls; the scene inputs are tabulated before the clock starts), per "

@@ -45,13 +45,23 @@ impl<const D: usize> Block<D> {
         }
     }
 
-    /// self * q.
-    fn mul(&self, q: &Block<D>) -> Block<D> {
+    /// self * q for a self of the lower-block form (a = 0, b = 0).
+    fn mul_lower(&self, q: &Block<D>) -> Block<D> {
         Block {
-            a: self.a * q.a + self.c.dot(&q.b),
-            c: q.c * self.a + q.k.transpose() * self.c,
-            b: self.b * q.a + self.k * q.b,
-            k: self.b * q.c.transpose() + self.k * q.k,
+            a: self.c.dot(&q.b),
+            c: q.k.transpose() * self.c,
+            b: self.k * q.b,
+            k: self.k * q.k,
+        }
+    }
+
+    /// self * u for a u of the upper-block form (a = 0, c = 0).
+    fn mul_upper(&self, u: &Block<D>) -> Block<D> {
+        Block {
+            a: self.c.dot(&u.b),
+            c: u.k.transpose() * self.c,
+            b: self.k * u.b,
+            k: self.k * u.k,
         }
     }
 
@@ -206,10 +216,10 @@ impl<const D: usize> Linearization<D> {
         for i in 0..n {
             let (lower, mut diag, upper) = self.rows(i, beta);
             if i > 0 {
-                diag = diag.sub(&lower.mul(&self.x[i - 1]));
+                diag = diag.sub(&lower.mul_lower(&self.x[i - 1]));
             }
             let inv = diag.inverse().ok_or(Singular)?;
-            self.x[i] = inv.mul(&upper);
+            self.x[i] = inv.mul_upper(&upper);
             self.inv[i] = inv;
             self.lower[i] = lower;
         }
@@ -222,25 +232,28 @@ impl<const D: usize> Linearization<D> {
         let n = self.links();
         let beta = self.beta;
         let get = |flat: &[f64], i: usize| Vector::<D>::from_column_slice(&flat[D * i..D * i + D]);
-        // Right-hand sides of the link row and the node rows.
+        // Right-hand sides of the link row and the node rows; link i's stiffness term
+        // K_i (r_i - r_(i-1)) enters node rows i-1 and i, so it is computed once.
         let mut prev_r = Vector::<D>::zeros();
         let mut prev_v = Vector::<D>::zeros();
+        let mut k_dr = self.links[0].stiffness * get(pos, 0) * beta;
         for i in 0..n {
             let (r, v) = (get(pos, i), get(vel, i));
             let link = &self.links[i];
             let s = link.d.dot(&(v - prev_v)) - beta * link.da.dot(&(r - prev_r));
-            let mut node = v * self.mass[i] - link.stiffness * (r - prev_r) * beta;
+            let mut node = v * self.mass[i] - k_dr;
             if i + 1 < n {
                 let next = &self.links[i + 1];
-                node += next.stiffness * (get(pos, i + 1) - r) * beta;
+                k_dr = next.stiffness * (get(pos, i + 1) - r) * beta;
+                node += k_dr;
             }
-            // Forward elimination: q_i = inv_i (y_i - L_i q_(i-1)).
+            // Forward elimination: q_i = inv_i (y_i - L_i q_(i-1)), with L_i = [[0, c^T], [0, k]].
             let (mut ys, mut yv) = (s, node);
             if i > 0 {
-                let (qs, qv) = self.q[i - 1];
-                let (ls, lv) = self.lower[i].apply(qs, &qv);
-                ys -= ls;
-                yv -= lv;
+                let (_, qv) = self.q[i - 1];
+                let lower = &self.lower[i];
+                ys -= lower.c.dot(&qv);
+                yv -= lower.k * qv;
             }
             self.q[i] = self.inv[i].apply(ys, &yv);
             prev_r = r;
