@@ -1,6 +1,6 @@
 //! Where the cost goes: one right-hand-side evaluation of the chain (ns per node), the
-//! projection, the implicit integrator's linear algebra, and the FMI overhead of one
-//! communication step, measured with criterion.
+//! projection, the implicit integrator's linear algebra, and one communication step through
+//! the Rust API, measured with criterion (the FMI call overhead per step is build/bench's).
 //!
 //! `cargo bench --bench rhs` (add `-- --quick` for a short run).
 
@@ -91,8 +91,9 @@ fn implicit_solve(c: &mut Criterion) {
 }
 
 fn communication_step(c: &mut Criterion) {
-    // One 0.02 s step of the hover scene through the Rust API (Simulation::step) and the
-    // same through the exported C functions: the difference is the FMI overhead.
+    // One 0.02 s step of 100 spatial segments hanging at 3000 m through the Rust API
+    // (Simulation::step: projection, one implicit step, the outputs). The FMI call overhead
+    // of a step is measured by build/bench as its loop without fmi2DoStep.
     let inputs = Inputs {
         position: Vector3::new(0.0, 0.0, 3000.0),
         ..Inputs::default()

@@ -1,7 +1,7 @@
 """Accuracy against cost of Tether.fmu: a benchmark, not part of the test suite.
 
-    build/bench            # full run, about 30 min on 2 cores
-    build/bench --quick    # smoke run, about 3 min
+    build/bench            # full run, about 15 min on 2 cores
+    build/bench --quick    # smoke run, about 1 min
 
 Every run goes through the packaged FMU (a private copy of target/fmu/Tether.fmu in out/bench/,
 so a re-packaging by someone else during the run does not change it) with FMPy's FMU2Slave, a
@@ -417,7 +417,7 @@ def slope(ns, costs, lo=25, hi=3200):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--quick", action="store_true", help="short runs and a small grid (~3 min)")
+    ap.add_argument("--quick", action="store_true", help="short runs and a small grid (~1 min)")
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
                     help="parallel worker processes for the grid (default: min(2, nproc)); "
                          "the scaling and model-option timings always run one at a time")
