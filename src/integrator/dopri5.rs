@@ -9,7 +9,9 @@
 // Index loops over several arrays of one length read plainer than zipped iterators here.
 #![allow(clippy::needless_range_loop)]
 
-use super::{DEFAULT_BUDGET, IntegrationError, Stats, System};
+use super::{
+    DEFAULT_BUDGET, IntegrationError, Stats, System, accepted, is_sliver, landing, rejected,
+};
 
 // Dormand-Prince 5(4) coefficients (Hairer, Norsett & Wanner, Solving ODEs I, table 5.2).
 const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
@@ -127,9 +129,7 @@ impl Dopri5 {
                 self.stats.evaluations += 1;
             }
         }
-        if t1 - t0 <= 16.0 * f64::EPSILON * t0.abs().max(1.0) {
-            // A sliver below the time resolution (left between an event and the end of a
-            // communication step): one Euler step is exact to round-off there.
+        if is_sliver(t0, t1) {
             for (yi, ki) in y.iter_mut().zip(&self.k[0]) {
                 *yi += (t1 - t0) * ki;
             }
@@ -147,17 +147,8 @@ impl Dopri5 {
                 return Err(IntegrationError::TooManySteps { time: t });
             }
             self.budget -= 1;
-            let remaining = t1 - t;
-            // Land exactly on t1; stretch by at most 1 % rather than leave a sliver.
             h = h.min(sys.max_step());
-            let last = h >= remaining * 0.99;
-            let h_try = if last { remaining } else { h };
-            if h_try <= 16.0 * f64::EPSILON * t.abs().max(1.0) {
-                return Err(IntegrationError::StepTooSmall {
-                    time: t,
-                    step: h_try,
-                });
-            }
+            let (last, h_try) = landing(t, t1, h)?;
             let err = self.attempt(sys, t, h_try, y, tol);
             if err <= 1.0 {
                 // Accept: stage holds y5 at t + h_try.
@@ -165,17 +156,8 @@ impl Dopri5 {
                 y.copy_from_slice(&self.stage);
                 sys.project(t, y);
                 self.stats.accepted += 1;
-                // PI step control (Hairer & Wanner, beta = 0.04).
-                let e = err.max(1e-10);
-                let mut fac = 0.9 * e.powf(-0.2 + 0.75 * 0.04) * self.last_error.powf(0.04);
-                fac = fac.clamp(0.2, 5.0);
-                if rejected_last {
-                    fac = fac.min(1.0);
-                }
-                self.last_error = e;
+                h = accepted(h, h_try, err, &mut self.last_error, 0.2, rejected_last);
                 rejected_last = false;
-                // Keep the unclipped step proposal for the next call.
-                h = h.max(h_try) * fac;
                 if last {
                     self.next_step = h;
                     return Ok(());
@@ -185,12 +167,7 @@ impl Dopri5 {
             } else {
                 self.stats.rejected += 1;
                 rejected_last = true;
-                let fac = if err.is_finite() {
-                    (0.9 * err.powf(-0.2)).clamp(0.1, 0.9)
-                } else {
-                    0.1
-                };
-                h = h_try * fac;
+                h = rejected(h_try, err, 0.2);
             }
         }
     }

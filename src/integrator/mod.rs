@@ -107,5 +107,63 @@ impl std::fmt::Display for IntegrationError {
     }
 }
 
+/// True when [t0, t1] is below the time resolution at t0 (a sliver left between an event and
+/// the end of a communication step): one Euler step is exact to round-off there.
+fn is_sliver(t0: f64, t1: f64) -> bool {
+    t1 - t0 <= 16.0 * f64::EPSILON * t0.abs().max(1.0)
+}
+
+/// The step to try from t towards t1 with proposal h: lands exactly on t1, stretching by at
+/// most 1 % rather than leave a sliver. Returns (whether it is the last, its size), or the
+/// error when the size is below the time resolution at t.
+fn landing(t: f64, t1: f64, h: f64) -> Result<(bool, f64), IntegrationError> {
+    let remaining = t1 - t;
+    let last = h >= remaining * 0.99;
+    let h_try = if last { remaining } else { h };
+    if h_try <= 16.0 * f64::EPSILON * t.abs().max(1.0) {
+        return Err(IntegrationError::StepTooSmall {
+            time: t,
+            step: h_try,
+        });
+    }
+    Ok((last, h_try))
+}
+
+/// PI step control (Hairer & Wanner, beta = 0.04) after an accepted step of size `h_try`
+/// (proposal `h`) with error ratio `err`, for a local error estimate of order 1 / `exponent`;
+/// `last_error` is updated. A last step shortened to land on its end says little about longer
+/// ones: the proposal it earns never exceeds the one it replaces.
+fn accepted(
+    h: f64,
+    h_try: f64,
+    err: f64,
+    last_error: &mut f64,
+    exponent: f64,
+    rejected_last: bool,
+) -> f64 {
+    let e = err.max(1e-10);
+    let mut fac = 0.9 * e.powf(-exponent + 0.75 * 0.04) * last_error.powf(0.04);
+    fac = fac.clamp(0.2, 5.0);
+    if rejected_last {
+        fac = fac.min(1.0);
+    }
+    *last_error = e;
+    if h_try < h {
+        h.min(h_try * fac).max(h_try)
+    } else {
+        h_try * fac
+    }
+}
+
+/// The step to retry after a rejected one of size `h_try` with error ratio `err`.
+fn rejected(h_try: f64, err: f64, exponent: f64) -> f64 {
+    let fac = if err.is_finite() {
+        (0.9 * err.powf(-exponent)).clamp(0.1, 0.9)
+    } else {
+        0.1
+    };
+    h_try * fac
+}
+
 /// Default step budget: internal steps allowed before giving up (a guard against hangs).
 pub const DEFAULT_BUDGET: u64 = 1_000_000;

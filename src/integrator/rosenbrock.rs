@@ -24,7 +24,9 @@
 // Index loops over several arrays of one length read plainer than zipped iterators here.
 #![allow(clippy::needless_range_loop)]
 
-use super::{DEFAULT_BUDGET, IntegrationError, Linearized, Stats};
+use super::{
+    DEFAULT_BUDGET, IntegrationError, Linearized, Stats, accepted, is_sliver, landing, rejected,
+};
 
 /// Most stages of a scheme here.
 const S: usize = 4;
@@ -263,8 +265,7 @@ impl Rosenbrock {
                 self.stats.evaluations += 1;
             }
         }
-        if t1 - t0 <= 16.0 * f64::EPSILON * t0.abs().max(1.0) {
-            // A sliver below the time resolution: one Euler step is exact to round-off there.
+        if is_sliver(t0, t1) {
             for (yi, ki) in y.iter_mut().zip(&self.f0) {
                 *yi += (t1 - t0) * ki;
             }
@@ -283,39 +284,16 @@ impl Rosenbrock {
                 return Err(IntegrationError::TooManySteps { time: t });
             }
             self.budget -= 1;
-            let remaining = t1 - t;
-            // Land exactly on t1; stretch by at most 1 % rather than leave a sliver.
-            let last = h >= remaining * 0.99;
-            let h_try = if last { remaining } else { h };
-            if h_try <= 16.0 * f64::EPSILON * t.abs().max(1.0) {
-                return Err(IntegrationError::StepTooSmall {
-                    time: t,
-                    step: h_try,
-                });
-            }
+            let (last, h_try) = landing(t, t1, h)?;
             let err = self.attempt(sys, t, h_try, y, tol);
             if err <= 1.0 {
                 t = if last { t1 } else { t + h_try };
                 y.copy_from_slice(&self.stage);
                 sys.project(t, y);
                 self.stats.accepted += 1;
-                // PI step control (Hairer & Wanner, beta = 0.04) for the embedded order.
-                let e = err.max(1e-10);
                 let k = self.tab.exponent;
-                let mut fac = 0.9 * e.powf(-k + 0.75 * 0.04) * self.last_error.powf(0.04);
-                fac = fac.clamp(0.2, 5.0);
-                if rejected_last {
-                    fac = fac.min(1.0);
-                }
-                self.last_error = e;
+                h = accepted(h, h_try, err, &mut self.last_error, k, rejected_last);
                 rejected_last = false;
-                // A last step shortened to land on t1 says little about longer ones: the
-                // proposal it earns never exceeds the one it replaces.
-                h = if h_try < h {
-                    h.min(h_try * fac).max(h_try)
-                } else {
-                    h_try * fac
-                };
                 if last {
                     self.next_step = h;
                     return Ok(());
@@ -326,12 +304,7 @@ impl Rosenbrock {
             } else {
                 self.stats.rejected += 1;
                 rejected_last = true;
-                let fac = if err.is_finite() {
-                    (0.9 * err.powf(-self.tab.exponent)).clamp(0.1, 0.9)
-                } else {
-                    0.1
-                };
-                h = h_try * fac;
+                h = rejected(h_try, err, self.tab.exponent);
             }
         }
     }
