@@ -215,15 +215,15 @@ impl Stepper {
 
     /// Whether the explicit integrator is the better one for a step of `span` (s) when its
     /// stability bound is `cap` (s): when the bound allows the whole step, or when the
-    /// integrator used last proposes a next step within the bound (the tolerance, not the
-    /// fast modes, limits the step: there the explicit integrator's higher order wins; the
-    /// explicit one's proposal is below its bound only when its error, not the bound, set
+    /// integrator used last asks for a step within the bound (the tolerance, not the fast
+    /// modes, limits the step: there the explicit integrator's higher order wins; for the
+    /// explicit one this is the step its error control asked for before the bound clipped
     /// it). Otherwise the fast modes would limit it and the implicit one is used.
     fn explicit_is_cheaper(&self, cap: f64, span: f64) -> bool {
         let within = |h: f64| h > 0.0 && h <= cap;
         cap >= span
             || match self.last_explicit {
-                Some(true) => within(self.explicit.next_step),
+                Some(true) => within(self.explicit.accuracy_step),
                 Some(false) => within(self.implicit.next_step),
                 None => false,
             }
@@ -259,6 +259,7 @@ impl Stepper {
             }
         }
         w.u64(self.choosing);
+        w.f64(self.explicit.accuracy_step);
         w.u64(match self.last_explicit {
             None => 0,
             Some(false) => 1,
@@ -291,6 +292,10 @@ impl Stepper {
             st.implicit.stats,
         ) = read(r)?;
         st.choosing = r.u64()?;
+        st.explicit.accuracy_step = r.f64()?;
+        if !(st.explicit.accuracy_step.is_finite() && st.explicit.accuracy_step >= 0.0) {
+            return Err("step-size memory out of range".into());
+        }
         st.last_explicit = match r.u64()? {
             0 => None,
             1 => Some(false),

@@ -239,8 +239,10 @@ fn auto_picks_by_the_stability_bound() {
     let (e, se) = hover(5, SolverMethod::Explicit, 1e-6, 20.0);
     assert_eq!(a, e);
     assert_eq!(sa, se);
-    let (a, sa) = hover(100, SolverMethod::Auto, 1e-6, 20.0);
-    let (i, si) = hover(100, SolverMethod::Implicit, 1e-6, 20.0);
-    assert_eq!(a, i);
-    assert_eq!(sa, si);
+    for tol in [1e-6, 1e-7] {
+        let (a, sa) = hover(100, SolverMethod::Auto, tol, 60.0);
+        let (i, si) = hover(100, SolverMethod::Implicit, tol, 60.0);
+        assert_eq!(a, i, "tol {tol}");
+        assert_eq!(sa, si, "tol {tol}");
+    }
 }

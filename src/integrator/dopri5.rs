@@ -64,6 +64,10 @@ pub struct Dopri5 {
     scale: Vec<f64>,
     /// Step size to try first in the next call, s (0: choose one).
     pub next_step: f64,
+    /// The step the error control asked for after the last accepted full step, before the
+    /// stability bound of [`System::max_step`] clips it, s (0: none yet). Above the bound it
+    /// says the bound, not the accuracy, set the step.
+    pub accuracy_step: f64,
     /// Error ratio of the last accepted step (for the PI controller).
     pub last_error: f64,
     /// Work done so far.
@@ -156,7 +160,11 @@ impl Dopri5 {
                 y.copy_from_slice(&self.stage);
                 sys.project(t, y);
                 self.stats.accepted += 1;
+                let full = h_try >= h;
                 h = accepted(h, h_try, err, &mut self.last_error, 0.2, rejected_last);
+                if full {
+                    self.accuracy_step = h;
+                }
                 rejected_last = false;
                 if last {
                     self.next_step = h;
@@ -304,6 +312,65 @@ mod tests {
             s.evaluations,
             1 + 6 * (s.accepted + s.rejected) + (s.accepted - 1)
         );
+    }
+
+    /// Under a stability bound, with a last step shortened to land on the end time, the step
+    /// memory still says that the bound, not the accuracy, set the steps (accuracy_step above
+    /// the bound), while the next call starts within the bound. Regression: `auto` read the
+    /// clipped proposal and stayed on the explicit integrator of a stiff chain (74 instead
+    /// of 50 evaluations per simulated second on the hover at tolerance 1e-7).
+    #[test]
+    fn step_memory_tells_a_stability_bound_from_accuracy() {
+        struct Capped;
+        impl System for Capped {
+            fn dim(&self) -> usize {
+                2
+            }
+            fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+                dy[0] = y[1];
+                dy[1] = -y[0];
+            }
+            fn scale(&self, s: &mut [f64]) {
+                s.iter_mut().for_each(|x| *x = 1.0);
+            }
+            fn max_step(&self) -> f64 {
+                0.01
+            }
+        }
+        let mut y = [1.0, 0.0];
+        let mut st = Dopri5::new();
+        for k in 0..10 {
+            st.integrate(
+                &mut Capped,
+                k as f64 * 0.105,
+                (k + 1) as f64 * 0.105,
+                &mut y,
+                1e-3,
+            )
+            .unwrap();
+        }
+        assert!(st.accuracy_step > 0.01, "{}", st.accuracy_step);
+        assert!(st.next_step <= 0.01 + 1e-15, "{}", st.next_step);
+    }
+
+    /// A tiny (but not sliver) interval, as left between an event and the end of a
+    /// communication step, does not collapse the step memory. Regression: the next call
+    /// started from a 1e-13 s step and the reel-in scene ended in fmi2Discard ("integration
+    /// step fell to 8.5e-14 s").
+    #[test]
+    fn a_tiny_interval_keeps_the_step_memory() {
+        let mut y = [1.0, 0.0];
+        let mut st = Dopri5::new();
+        st.integrate(&mut Oscillator, 0.0, 1.0, &mut y, 1e-6)
+            .unwrap();
+        let before = st.next_step;
+        st.integrate(&mut Oscillator, 1.0, 1.0 + 1e-11, &mut y, 1e-6)
+            .unwrap();
+        assert!(st.next_step >= before, "{} -> {}", before, st.next_step);
+        st.integrate(&mut Oscillator, 1.0 + 1e-11, 2.0, &mut y, 1e-6)
+            .unwrap();
+        let err = ((y[0] - 2f64.cos()).powi(2) + (y[1] + 2f64.sin()).powi(2)).sqrt();
+        assert!(err < 1e-5, "{err:e}");
     }
 
     #[test]

@@ -132,7 +132,8 @@ fn landing(t: f64, t1: f64, h: f64) -> Result<(bool, f64), IntegrationError> {
 /// PI step control (Hairer & Wanner, beta = 0.04) after an accepted step of size `h_try`
 /// (proposal `h`) with error ratio `err`, for a local error estimate of order 1 / `exponent`;
 /// `last_error` is updated. A last step shortened to land on its end says little about longer
-/// ones: the proposal it earns never exceeds the one it replaces.
+/// ones (a tiny one has a round-off error ratio): the proposal it replaces is kept, and a
+/// rejection corrects it if it was too long.
 fn accepted(
     h: f64,
     h_try: f64,
@@ -148,11 +149,7 @@ fn accepted(
         fac = fac.min(1.0);
     }
     *last_error = e;
-    if h_try < h {
-        h.min(h_try * fac).max(h_try)
-    } else {
-        h_try * fac
-    }
+    if h_try < h { h } else { h_try * fac }
 }
 
 /// The step to retry after a rejected one of size `h_try` with error ratio `err`.
