@@ -454,11 +454,13 @@ impl<const D: usize> System for StepSystem<'_, D> {
 }
 
 impl<const D: usize> Linearized for StepSystem<'_, D> {
-    fn linearize(&mut self, t: f64, z: &[f64], dz: &[f64]) {
+    fn linearize(&mut self, t: f64, _z: &[f64], dz: &[f64]) {
         let m = D * self.chain.links();
-        let att = self.absolute(t, z);
+        // Called right after rhs(t, z) (the trait's contract), which left z's absolute state
+        // in the scratch and the chain's evaluation there; the accelerations go after it.
+        debug_assert_eq!(self.absolute.len(), 2 * m);
+        let att = self.at(t);
         let wind = self.motion.wind(t - self.t0);
-        // Absolute accelerations go after the absolute state in the scratch.
         self.absolute.extend_from_slice(&dz[m..]);
         for chunk in self.absolute[2 * m..].chunks_exact_mut(D) {
             for (x, a) in chunk.iter_mut().zip(att.acceleration.iter()) {

@@ -321,17 +321,17 @@ mod tests {
     /// of 50 evaluations per simulated second on the hover at tolerance 1e-7).
     #[test]
     fn step_memory_tells_a_stability_bound_from_accuracy() {
+        /// The oscillator under a stability bound of 0.01 s.
         struct Capped;
         impl System for Capped {
             fn dim(&self) -> usize {
-                2
+                Oscillator.dim()
             }
-            fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
-                dy[0] = y[1];
-                dy[1] = -y[0];
+            fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+                Oscillator.rhs(t, y, dy);
             }
             fn scale(&self, s: &mut [f64]) {
-                s.iter_mut().for_each(|x| *x = 1.0);
+                Oscillator.scale(s);
             }
             fn max_step(&self) -> f64 {
                 0.01

@@ -179,11 +179,7 @@ pub fn isa_densities(rho: &mut [f64], z0: f64, pos: &[f64], stride: usize) {
             Some(iso * (h - h_prev))
         } else {
             let u = lapse * (h - h_prev) / (layer.t_base + lapse * (h_prev - layer.h_base));
-            (u.abs() <= 1e-3).then(|| {
-                p * u
-                    * (1.0
-                        + u * (-0.5 + u * (1.0 / 3.0 + u * (-0.25 + u * (0.2 + u * (-1.0 / 6.0))))))
-            })
+            (u.abs() <= 1e-3).then(|| p * ln1p_series(u))
         };
         rho[i] = match x {
             Some(x) if x.abs() <= 0.04 && rho[i - 1] > 0.0 => rho[i - 1] * exp_series(x),
@@ -193,6 +189,12 @@ pub fn isa_densities(rho: &mut [f64], z0: f64, pos: &[f64], stride: usize) {
         z_prev = z;
         prev_inside = inside;
     }
+}
+
+/// ln(1 + u) for |u| <= 1e-3 by its series to u^6 (remainder below u^7 / 7).
+#[inline]
+fn ln1p_series(u: f64) -> f64 {
+    u * (1.0 + u * (-0.5 + u * (1.0 / 3.0 + u * (-0.25 + u * (0.2 + u * (-1.0 / 6.0))))))
 }
 
 /// exp(x) for |x| <= 0.04 by its series: to x^6 when |x| <= 2e-3 (remainder below
@@ -252,10 +254,7 @@ pub fn isa_density_near(z: f64, z_near: f64, rho_near: f64) -> f64 {
         if u.abs() > 1e-3 {
             return isa_density(z);
         }
-        // ln(1 + u) to u^6 (remainder below u^7 / 7).
-        let ln1p =
-            u * (1.0 + u * (-0.5 + u * (1.0 / 3.0 + u * (-0.25 + u * (0.2 + u * (-1.0 / 6.0))))));
-        (-G0 / (R_AIR * layer.lapse) - 1.0) * ln1p
+        (-G0 / (R_AIR * layer.lapse) - 1.0) * ln1p_series(u)
     };
     if x.abs() > 0.04 {
         return isa_density(z);

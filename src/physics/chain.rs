@@ -478,22 +478,23 @@ impl<const D: usize> Chain<D> {
         } = &mut self.ws;
         for k in 0..n {
             let (r, v, a) = (node::<D>(pos, k), node::<D>(vel, k), node::<D>(acc, k));
+            let ek = e[k];
+            let along = ek * ek.transpose();
+            // Transverse projector: the geometric stiffness, the link row and the drag use it.
+            let proj = eye - along;
             let mut dm = Matrix::<D>::zeros();
             if drag {
-                let ek = e[k];
                 let rho_l = 0.5 * (rho[k] + rho[k + 1]) * self.lengths[k];
                 let v_rel = wind - (v0 + v) * 0.5;
                 let vt = v_rel.dot(&ek);
                 let vn = v_rel - ek * vt;
                 let vn_norm = vn.norm();
-                let proj = eye - ek * ek.transpose();
-                dm = ek * ek.transpose() * (2.0 * kt * vt.abs());
+                dm = along * (2.0 * kt * vt.abs());
                 if vn_norm > 0.0 {
                     dm += (proj * vn_norm + vn * vn.transpose() / vn_norm) * kn;
                 }
                 dm *= rho_l;
             }
-            let proj = eye - e[k] * e[k].transpose();
             lin.links[k] = LinkData {
                 d: r - r0,
                 w: v - v0,
