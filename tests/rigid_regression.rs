@@ -1,0 +1,133 @@
+//! Issue 9 regression guard: the rigid level stays bit for bit what it was before the model
+//! seam was introduced. The digests below were recorded from commit d64f4d0 (the rigid chain
+//! before the fidelity ladder) by this same test (`RECORD=1 cargo test --release --test
+//! rigid_regression -- --nocapture` prints them); every scene runs a few seconds of the
+//! paper's tether through the `Simulation` interface: planar and spatial, ISA and constant
+//! density, each integrator, payout with splits and reel-in with merges, and a master whose
+//! inputs jump.
+
+use nalgebra::Vector3;
+use tether::params::{AtmosphereKind, InitMode, Parameters, SolverMethod};
+use tether::simulation::{Inputs, Simulation};
+
+/// FNV-1a over the bit patterns of every output and node position at every communication
+/// point: any change in any bit changes the digest.
+struct Digest(u64);
+
+impl Digest {
+    fn add(&mut self, x: f64) {
+        for b in x.to_bits().to_le_bytes() {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x100000001b3);
+        }
+    }
+}
+
+fn run(params: Parameters, wind: f64, rate: f64, jump: bool, steps: usize, h: f64) -> u64 {
+    let mut inputs = Inputs {
+        position: Vector3::new(0.0, 0.0, 3000.0),
+        velocity: Vector3::new(2.0, 0.5, 0.0),
+        acceleration: Vector3::new(0.0, 0.0, 0.0),
+        wind: Vector3::new(wind, 1.0, 0.0),
+        winch_rate: rate,
+    };
+    let mut sim = Simulation::new(params, inputs, 0.0).expect("initializes");
+    let mut d = Digest(0xcbf29ce484222325);
+    for k in 0..steps {
+        let t = k as f64 * h;
+        // A circling attachment: position, velocity and acceleration consistent.
+        let w = 0.2;
+        let r = 30.0;
+        inputs.position = Vector3::new(r * (w * t).sin(), r * (1.0 - (w * t).cos()), 3000.0);
+        inputs.velocity = Vector3::new(r * w * (w * t).cos(), r * w * (w * t).sin(), 0.0);
+        inputs.acceleration = Vector3::new(-r * w * w * (w * t).sin(), r * w * w * (w * t).cos(), 0.0);
+        if jump && k == steps / 2 {
+            inputs.position.x += 0.5;
+        }
+        sim.set_inputs(inputs);
+        sim.step(h).expect("steps");
+        let o = sim.outputs();
+        for x in o.body_position.iter().chain(o.body_velocity.iter()).chain(o.top_force.iter()) {
+            d.add(*x);
+        }
+        d.add(o.top_tension);
+        d.add(o.length);
+        d.add(o.min_tension);
+        for p in sim.node_positions() {
+            p.iter().for_each(|&x| d.add(x));
+        }
+        d.add(sim.stats().evaluations as f64);
+    }
+    d.0
+}
+
+fn scenes() -> Vec<(&'static str, u64)> {
+    let base = Parameters {
+        segments: 20,
+        ..Parameters::default()
+    };
+    vec![
+        ("spatial isa auto", run(base, 5.0, 0.0, false, 40, 0.1)),
+        (
+            "planar constant explicit",
+            run(
+                Parameters {
+                    planar: true,
+                    atmosphere: AtmosphereKind::Constant,
+                    method: SolverMethod::Explicit,
+                    ..base
+                },
+                8.0,
+                0.0,
+                false,
+                30,
+                0.05,
+            ),
+        ),
+        (
+            "spatial implicit loose hanging",
+            run(
+                Parameters {
+                    method: SolverMethod::Implicit,
+                    tolerance: 1e-4,
+                    init_mode: InitMode::Hanging,
+                    ..base
+                },
+                3.0,
+                0.0,
+                false,
+                30,
+                0.1,
+            ),
+        ),
+        ("payout splits", run(base, 4.0, 6.0, false, 40, 0.1)),
+        ("reel-in merges", run(base, 4.0, -8.0, false, 40, 0.1)),
+        ("input jump", run(base, 5.0, 0.0, true, 20, 0.1)),
+    ]
+}
+
+/// Digests of the rigid level recorded at commit d64f4d0 (see the module comment).
+const RECORDED: &[(&str, u64)] = &[
+    ("spatial isa auto", 0xa1178602be89afb8),
+    ("planar constant explicit", 0x2fb4e71f7be4ff1b),
+    ("spatial implicit loose hanging", 0xb846ad47bf318654),
+    ("payout splits", 0xa026363c7c9593a7),
+    ("reel-in merges", 0x2e41039535592dc0),
+    ("input jump", 0xff4e7227872306d9),
+];
+
+#[test]
+fn rigid_level_is_bit_identical_to_the_recorded_chain() {
+    let got = scenes();
+    if std::env::var("RECORD").is_ok() {
+        for (name, d) in &got {
+            println!("    (\"{name}\", 0x{d:016x}),");
+        }
+        return;
+    }
+    assert_eq!(got.len(), RECORDED.len());
+    for ((name, d), (rname, r)) in got.iter().zip(RECORDED) {
+        assert_eq!(name, rname);
+        assert_eq!(d, r, "{name}: the rigid level's results changed");
+    }
+}
