@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{4f12cad4-402c-14ad-324b-0b85ff10b336}" description="Finite-segment tether with an end body (rigid links, lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{40f1f8ab-40e3-543b-9afe-a5c06e0c60d4}" description="Finite-segment tether with an end body (rigid links, elastic tension-only segments or the quasi-static continuous shape; lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tether" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -25,6 +25,9 @@
     </Unit>
     <Unit name="N">
       <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="N.s">
+      <BaseUnit kg="1" m="1" s="-1"/>
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
@@ -196,6 +199,21 @@
     <ScalarVariable name="solver.method" valueReference="45" description="time integrator" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="SolverMethod" start="1"/>
     </ScalarVariable>
+    <ScalarVariable name="model.tether" valueReference="46" description="fidelity level of the tether; 1 = rigid: rigid links between lumped masses (the seed paper&apos;s model); 2 = elastic: tension-only elastic segments (EA, BA) between the same lumped masses: stretch, slack, snap loads; 3 = quasi_static: steady shape of the continuous tether at each communication point: no dynamics, cost independent of tether.segments" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="3" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.axial_stiffness" valueReference="47" description="axial stiffness EA of the elastic level (6e5 N: a 3 mm aramid or UHMWPE line)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" min="0.001" max="1000000000000.0" start="600000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.axial_damping" valueReference="48" description="axial damping BA of the elastic level: tension BA (strain rate) while taut, never pushing (3000 N s: 2 % of critical on the paper&apos;s body-bounce mode)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="N.s" min="0.0" max="1000000000000.0" start="3000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.max_tension" valueReference="49" description="largest segment tension (where snap loads show)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.slack_segments" valueReference="50" description="segments at zero tension (elastic level; 0 for the rigid and quasi-static levels)" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -211,6 +229,8 @@
       <Unknown index="23" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="24" dependencies=""/>
       <Unknown index="25" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="50" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="51" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="14"/>
@@ -224,6 +244,8 @@
       <Unknown index="22"/>
       <Unknown index="23"/>
       <Unknown index="25"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -16,6 +16,7 @@ pub mod bytes;
 pub mod error;
 pub mod fmi;
 pub mod integrator;
+pub mod model;
 pub mod model_description;
 pub mod params;
 pub mod payout;

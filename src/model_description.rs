@@ -58,9 +58,23 @@ const UNITS: &[(&str, i32, i32, i32)] = &[
     ("m/s2", 0, 1, -2),
     ("m2", 0, 2, 0),
     ("N", 1, 1, -2),
+    ("N.s", 1, 1, -1),
 ];
 
 const GUID_PLACEHOLDER: &str = "{00000000-0000-0000-0000-000000000000}";
+
+/// A variable's description, with the meaning of each code of a choice parameter appended.
+fn described(v: &Variable) -> String {
+    if v.choices.is_empty() {
+        return v.description.to_string();
+    }
+    let codes: Vec<String> = v
+        .choices
+        .iter()
+        .map(|(name, code, meaning)| format!("{code} = {name}: {meaning}"))
+        .collect();
+    format!("{}; {}", v.description, codes.join("; "))
+}
 
 fn b(x: bool) -> &'static str {
     if x { "true" } else { "false" }
@@ -90,7 +104,7 @@ fn write_variable(w: &mut Writer<Vec<u8>>, v: &Variable) -> io::Result<()> {
         .create_element("ScalarVariable")
         .with_attribute(("name", v.name))
         .with_attribute(("valueReference", vr.as_str()))
-        .with_attribute(("description", v.description))
+        .with_attribute(("description", described(v).as_str()))
         .with_attribute(("causality", causality(v.causality)))
         .with_attribute(("variability", variability(v.variability)));
     if let Some(i) = v.initial {
@@ -174,7 +188,7 @@ fn generate(guid: &str) -> io::Result<String> {
         quick_xml::events::BytesDecl::new("1.0", Some("UTF-8"), None),
     ))?;
     let version = concat!("tether ", env!("CARGO_PKG_VERSION"));
-    let description = "Finite-segment tether with an end body (rigid links, lumped masses, gravity and air drag), \
+    let description = "Finite-segment tether with an end body (rigid links, elastic tension-only segments or the quasi-static continuous shape; lumped masses, gravity and air drag), \
                        attached to a moving airship";
     w.create_element("fmiModelDescription")
         .with_attribute(("fmiVersion", "2.0"))

@@ -37,6 +37,40 @@ pub enum SolverMethod {
     Explicit = 3,
 }
 
+/// The fidelity level of the tether (`model.tether`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TetherLevel {
+    /// Rigid links between lumped masses (the seed paper's model).
+    Rigid = 1,
+    /// Tension-only elastic segments between the same lumped masses.
+    Elastic = 2,
+    /// The steady shape of the continuous tether at each communication point.
+    QuasiStatic = 3,
+}
+
+impl TetherLevel {
+    /// The level with this `model.tether` code.
+    pub fn from_code(code: i32) -> Option<Self> {
+        [
+            TetherLevel::Rigid,
+            TetherLevel::Elastic,
+            TetherLevel::QuasiStatic,
+        ]
+        .into_iter()
+        .find(|l| *l as i32 == code)
+    }
+}
+
+/// Default `tether.axial_stiffness` EA, N: a 3 mm aramid or UHMWPE line (E about 85 GPa on
+/// a 7 mm^2 section).
+pub const DEFAULT_AXIAL_STIFFNESS: f64 = 6e5;
+
+/// Default `tether.axial_damping` BA, N s: a damping ratio of 2 % on the paper's body-bounce
+/// mode (omega = sqrt(EA / (L M)) = 7.8 rad/s at 550 m and 18 kg; zeta = BA omega / (2 EA) for
+/// a Kelvin-Voigt segment), within the 2-5 % loss ratio of synthetic ropes; the mesh modes
+/// (thousands of rad/s) come out overdamped, as numerical modes should.
+pub const DEFAULT_AXIAL_DAMPING: f64 = 3000.0;
+
 /// Largest accepted segment count: beyond it one evaluation's memory and time make no sense
 /// for a co-simulation unit (2000 segments already resolve a 550 m tether to 0.3 m).
 pub const MAX_SEGMENTS: i32 = 100_000;
@@ -81,6 +115,12 @@ pub struct Parameters {
     pub max_steps: i32,
     /// `solver.method`: the time integrator.
     pub method: SolverMethod,
+    /// `model.tether`: the fidelity level.
+    pub level: TetherLevel,
+    /// `tether.axial_stiffness`: EA of the elastic level, N.
+    pub axial_stiffness: f64,
+    /// `tether.axial_damping`: BA of the elastic level, N s.
+    pub axial_damping: f64,
 }
 
 impl Default for Parameters {
@@ -104,6 +144,9 @@ impl Default for Parameters {
             max_length: 10_000.0,
             max_steps: 1_000_000,
             method: SolverMethod::Auto,
+            level: TetherLevel::Rigid,
+            axial_stiffness: DEFAULT_AXIAL_STIFFNESS,
+            axial_damping: DEFAULT_AXIAL_DAMPING,
         }
     }
 }
@@ -122,6 +165,12 @@ impl Parameters {
                 "tether.linear_density = {} with tether.segments = {}: inner nodes would be massless; \
                  use tether.linear_density > 0 or tether.segments = 1",
                 self.linear_density, self.segments
+            )));
+        }
+        if self.level == TetherLevel::Elastic && self.axial_stiffness <= 0.0 {
+            return Err(ModelError::InconsistentParameters(format!(
+                "tether.axial_stiffness = {} with model.tether = 2 (elastic): the segments would carry no load",
+                self.axial_stiffness
             )));
         }
         if self.body_mass <= 0.0 && self.linear_density <= 0.0 {
@@ -180,6 +229,9 @@ impl Parameters {
         w.u64(self.init_mode as u64);
         w.u64(self.max_steps as u64);
         w.u64(self.method as u64);
+        w.u64(self.level as u64);
+        w.f64(self.axial_stiffness);
+        w.f64(self.axial_damping);
     }
 
     /// Reads parameters back from a serialized FMU state, checking each value's range (not
@@ -190,12 +242,17 @@ impl Parameters {
         if !(1..=MAX_SEGMENTS as u64).contains(&segments) {
             return Err(format!("tether.segments = {segments} is out of range"));
         }
-        let mut x = [0.0; 12];
-        for v in x.iter_mut() {
-            *v = r.f64()?;
-            if !v.is_finite() {
-                return Err("a parameter is not finite".into());
+        let mut x = [0.0; 14];
+        let finite = |r: &mut ByteReader| -> Result<f64, String> {
+            let v = r.f64()?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err("a parameter is not finite".into())
             }
+        };
+        for v in x[..12].iter_mut() {
+            *v = finite(r)?;
         }
         let atmosphere = match r.u64()? {
             1 => AtmosphereKind::Constant,
@@ -218,6 +275,13 @@ impl Parameters {
             3 => SolverMethod::Explicit,
             m => return Err(format!("solver.method = {m} is not an item")),
         };
+        let code = r.u64()?;
+        let level = i32::try_from(code)
+            .ok()
+            .and_then(TetherLevel::from_code)
+            .ok_or_else(|| format!("model.tether = {code} is not an item"))?;
+        x[12] = finite(r)?;
+        x[13] = finite(r)?;
         let p = Parameters {
             segments: segments as i32,
             length: x[0],
@@ -232,6 +296,9 @@ impl Parameters {
             tolerance: x[9],
             min_length: x[10],
             max_length: x[11],
+            axial_stiffness: x[12],
+            axial_damping: x[13],
+            level,
             atmosphere,
             planar,
             init_mode,

@@ -3,6 +3,7 @@
 //! FMI boundary resolves value references through [`Vr`], so the two cannot disagree.
 
 use crate::params::Parameters;
+use crate::simulation::{OutputRates, Outputs};
 
 /// Value references. The discriminant is the value reference and the table index.
 #[allow(missing_docs)]
@@ -55,6 +56,11 @@ pub enum Vr {
     WinchRemeshJump,
     SolverMaxSteps,
     SolverMethod,
+    ModelTether,
+    TetherAxialStiffness,
+    TetherAxialDamping,
+    TetherMaxTension,
+    TetherSlackSegments,
 }
 
 impl Vr {
@@ -187,6 +193,88 @@ pub struct Variable {
     pub description: &'static str,
     /// Inputs an output depends on directly (outputs only).
     pub depends_on: &'static [Vr],
+    /// The codes of a choice parameter (an Integer whose values name options), else empty.
+    pub choices: &'static [Choice],
+}
+
+/// One option of a choice parameter: (name, code, meaning).
+pub type Choice = (&'static str, i32, &'static str);
+
+/// `model.tether`'s codes (see [`crate::params::TetherLevel`]).
+pub const TETHER_LEVEL: &[Choice] = &[
+    (
+        "rigid",
+        1,
+        "rigid links between lumped masses (the seed paper's model)",
+    ),
+    (
+        "elastic",
+        2,
+        "tension-only elastic segments (EA, BA) between the same lumped masses: stretch, slack, snap loads",
+    ),
+    (
+        "quasi_static",
+        3,
+        "steady shape of the continuous tether at each communication point: no dynamics, cost independent of tether.segments",
+    ),
+];
+
+/// Checks `x` against a choice parameter's codes; the error names every valid code.
+pub fn check_choice(v: &Variable, x: i32) -> Result<(), String> {
+    if v.choices.is_empty() || v.choices.iter().any(|c| c.1 == x) {
+        return Ok(());
+    }
+    let names: Vec<String> = v
+        .choices
+        .iter()
+        .map(|(n, c, _)| format!("{c} ({n})"))
+        .collect();
+    Err(format!(
+        "{} = {x} is out of range: valid is {}",
+        v.name,
+        names.join(", ")
+    ))
+}
+
+/// The value of an output variable among `o`, where `v` is one.
+pub fn output_value(o: &Outputs, v: Vr) -> Option<f64> {
+    Some(match v {
+        Vr::BodyX => o.body_position.x,
+        Vr::BodyY => o.body_position.y,
+        Vr::BodyZ => o.body_position.z,
+        Vr::BodyVx => o.body_velocity.x,
+        Vr::BodyVy => o.body_velocity.y,
+        Vr::BodyVz => o.body_velocity.z,
+        Vr::TopFx => o.top_force.x,
+        Vr::TopFy => o.top_force.y,
+        Vr::TopFz => o.top_force.z,
+        Vr::TopTension => o.top_tension,
+        Vr::TetherLength => o.length,
+        Vr::TetherMinTension => o.min_tension,
+        Vr::TetherMaxTension => o.max_tension,
+        Vr::TetherSlackSegments => o.slack_segments as f64,
+        _ => return None,
+    })
+}
+
+/// The first time derivative of an output variable among `r`, where `v` is a Real output.
+pub fn output_rate_value(r: &OutputRates, v: Vr) -> Option<f64> {
+    Some(match v {
+        Vr::BodyX => r.body_velocity.x,
+        Vr::BodyY => r.body_velocity.y,
+        Vr::BodyZ => r.body_velocity.z,
+        Vr::BodyVx => r.body_acceleration.x,
+        Vr::BodyVy => r.body_acceleration.y,
+        Vr::BodyVz => r.body_acceleration.z,
+        Vr::TopFx => r.top_force.x,
+        Vr::TopFy => r.top_force.y,
+        Vr::TopFz => r.top_force.z,
+        Vr::TopTension => r.top_tension,
+        Vr::TetherLength => r.length,
+        Vr::TetherMinTension => r.min_tension,
+        Vr::TetherMaxTension => r.max_tension,
+        _ => return None,
+    })
 }
 
 use Causality as C;
@@ -247,6 +335,7 @@ const fn input(
         max: Some(bound),
         description,
         depends_on: &[],
+        choices: &[],
     }
 }
 
@@ -269,6 +358,7 @@ const fn output(
         max: None,
         description,
         depends_on,
+        choices: &[],
     }
 }
 
@@ -293,6 +383,7 @@ const fn parameter(
         max: Some(max),
         description,
         depends_on: &[],
+        choices: &[],
     }
 }
 
@@ -315,6 +406,7 @@ const fn local(
         max: None,
         description,
         depends_on: &[],
+        choices: &[],
     }
 }
 
@@ -480,6 +572,7 @@ pub const VARIABLES: &[Variable] = &[
         max: Some(1e6),
         description: "deployed (unstretched) length; its start value is the initial length",
         depends_on: &[],
+        choices: &[],
     },
     output(
         Vr::TetherMinTension,
@@ -581,6 +674,7 @@ pub const VARIABLES: &[Variable] = &[
         max: Some(crate::params::MAX_SEGMENTS as f64),
         description: "segments of the initial length (nominal segment length = tether.length / tether.segments)",
         depends_on: &[],
+        choices: &[],
     },
     Variable {
         vr: Vr::EnvAtmosphere,
@@ -594,6 +688,7 @@ pub const VARIABLES: &[Variable] = &[
         max: None,
         description: "air density model",
         depends_on: &[],
+        choices: &[],
     },
     Variable {
         vr: Vr::InitMode,
@@ -607,6 +702,7 @@ pub const VARIABLES: &[Variable] = &[
         max: None,
         description: "initial shape",
         depends_on: &[],
+        choices: &[],
     },
     Variable {
         vr: Vr::ModelPlanar,
@@ -620,6 +716,7 @@ pub const VARIABLES: &[Variable] = &[
         max: None,
         description: "restrict the tether to the x-z plane (the paper's model)",
         depends_on: &[],
+        choices: &[],
     },
     local(
         Vr::SolverEvaluations,
@@ -679,6 +776,7 @@ pub const VARIABLES: &[Variable] = &[
         max: Some(1e9),
         description: "internal steps allowed in one communication step before fmi2Discard (bounds the time of one fmi2DoStep)",
         depends_on: &[],
+        choices: &[],
     },
     Variable {
         vr: Vr::SolverMethod,
@@ -692,6 +790,60 @@ pub const VARIABLES: &[Variable] = &[
         max: None,
         description: "time integrator",
         depends_on: &[],
+        choices: &[],
+    },
+    Variable {
+        vr: Vr::ModelTether,
+        name: "model.tether",
+        ty: Type::Integer,
+        causality: C::Parameter,
+        variability: V::Fixed,
+        initial: Some(Initial::Exact),
+        unit: None,
+        min: Some(1.0),
+        max: Some(3.0),
+        description: "fidelity level of the tether",
+        depends_on: &[],
+        choices: TETHER_LEVEL,
+    },
+    parameter(
+        Vr::TetherAxialStiffness,
+        "tether.axial_stiffness",
+        V::Fixed,
+        Some("N"),
+        1e-3,
+        1e12,
+        "axial stiffness EA of the elastic level (6e5 N: a 3 mm aramid or UHMWPE line)",
+    ),
+    parameter(
+        Vr::TetherAxialDamping,
+        "tether.axial_damping",
+        V::Tunable,
+        Some("N.s"),
+        0.0,
+        1e12,
+        "axial damping BA of the elastic level: tension BA (strain rate) while taut, never pushing (3000 N s: 2 % of critical on the paper's body-bounce mode)",
+    ),
+    output(
+        Vr::TetherMaxTension,
+        "tether.max_tension",
+        "N",
+        "largest segment tension (where snap loads show)",
+        ALL_INPUTS,
+    ),
+    Variable {
+        vr: Vr::TetherSlackSegments,
+        name: "tether.slack_segments",
+        ty: Type::Integer,
+        causality: C::Output,
+        variability: V::Discrete,
+        initial: Some(Initial::Calculated),
+        unit: None,
+        min: None,
+        max: None,
+        description: "segments at zero tension (elastic level; 0 for the rigid and quasi-static levels)",
+        depends_on: ALL_INPUTS,
+        choices: &[],
     },
 ];
 
@@ -719,6 +871,9 @@ pub fn start_value(vr: Vr) -> Option<String> {
         Vr::InitMode => Some((p.init_mode as i32).to_string()),
         Vr::ModelPlanar => Some(p.planar.to_string()),
         Vr::SolverMethod => Some((p.method as i32).to_string()),
+        Vr::ModelTether => Some((p.level as i32).to_string()),
+        Vr::TetherAxialStiffness => real(p.axial_stiffness),
+        Vr::TetherAxialDamping => real(p.axial_damping),
         _ => None,
     }
 }

@@ -2487,7 +2487,8 @@ fn resealed_corrupt_payloads_are_refused() {
     // Payload layout: state (u64), segments (u64), 12 Real parameters, atmosphere (u64),
     // planar (u8), init mode (u64), max steps (u64), method (u64), 13 inputs, ...
     let params = 16;
-    let inputs = params + 12 * 8 + 8 + 1 + 8 + 8 + 8;
+    // ... method, then model.tether (u64), tether.axial_stiffness and tether.axial_damping.
+    let inputs = params + 12 * 8 + 8 + 1 + 8 + 8 + 8 + 8 + 2 * 8;
     let mut candidates: Vec<(String, Vec<u8>)> = vec![
         (
             "unknown state 3".into(),
@@ -2540,8 +2541,18 @@ fn resealed_corrupt_payloads_are_refused() {
         (
             "solver.method 4".into(),
             resealed(&bytes, |p| {
-                p[inputs - 8..inputs].copy_from_slice(&4u64.to_le_bytes())
+                p[inputs - 32..inputs - 24].copy_from_slice(&4u64.to_le_bytes())
             }),
+        ),
+        (
+            "model.tether 4".into(),
+            resealed(&bytes, |p| {
+                p[inputs - 24..inputs - 16].copy_from_slice(&4u64.to_le_bytes())
+            }),
+        ),
+        (
+            "NaN tether.axial_damping".into(),
+            resealed(&bytes, |p| f64_at(p, inputs - 8, f64::NAN)),
         ),
         (
             "NaN airship.x".into(),

@@ -40,14 +40,20 @@ fn run(params: Parameters, wind: f64, rate: f64, jump: bool, steps: usize, h: f6
         let r = 30.0;
         inputs.position = Vector3::new(r * (w * t).sin(), r * (1.0 - (w * t).cos()), 3000.0);
         inputs.velocity = Vector3::new(r * w * (w * t).cos(), r * w * (w * t).sin(), 0.0);
-        inputs.acceleration = Vector3::new(-r * w * w * (w * t).sin(), r * w * w * (w * t).cos(), 0.0);
+        inputs.acceleration =
+            Vector3::new(-r * w * w * (w * t).sin(), r * w * w * (w * t).cos(), 0.0);
         if jump && k == steps / 2 {
             inputs.position.x += 0.5;
         }
         sim.set_inputs(inputs);
         sim.step(h).expect("steps");
         let o = sim.outputs();
-        for x in o.body_position.iter().chain(o.body_velocity.iter()).chain(o.top_force.iter()) {
+        for x in o
+            .body_position
+            .iter()
+            .chain(o.body_velocity.iter())
+            .chain(o.top_force.iter())
+        {
             d.add(*x);
         }
         d.add(o.top_tension);

@@ -9,9 +9,11 @@ use super::logger::Logger;
 use super::types::Status;
 use crate::bytes::{ByteReader, ByteWriter, frame, unframe};
 use crate::error::ModelError;
-use crate::params::{AtmosphereKind, InitMode, Parameters, SolverMethod};
+use crate::params::{AtmosphereKind, InitMode, Parameters, SolverMethod, TetherLevel};
 use crate::simulation::{InputRates, Inputs, Simulation};
-use crate::variables::{Causality, Initial, Type, Variability, Vr};
+use crate::variables::{
+    Causality, Initial, Type, Variability, Vr, check_choice, output_rate_value, output_value,
+};
 
 /// The states of the FMI 2.0 Co-Simulation state machine, as bits for masks.
 #[allow(missing_docs)]
@@ -264,27 +266,10 @@ fn real_parameter_slot(p: &mut Parameters, v: Vr) -> Option<&mut f64> {
         Vr::SolverTolerance => &mut p.tolerance,
         Vr::WinchMinLength => &mut p.min_length,
         Vr::WinchMaxLength => &mut p.max_length,
+        Vr::TetherAxialStiffness => &mut p.axial_stiffness,
+        Vr::TetherAxialDamping => &mut p.axial_damping,
         _ => return None,
     })
-}
-
-/// The twelve outputs in value-reference order (body.x .. tether.min_tension).
-fn output_vector(o: &crate::simulation::Outputs) -> [f64; 12] {
-    let (p, v, f) = (o.body_position, o.body_velocity, o.top_force);
-    [
-        p.x,
-        p.y,
-        p.z,
-        v.x,
-        v.y,
-        v.z,
-        f.x,
-        f.y,
-        f.z,
-        o.top_tension,
-        o.length,
-        o.min_tension,
-    ]
 }
 
 /// A number as a person writes it: integers plainly, others in the shorter of the two notations.
@@ -460,24 +445,8 @@ impl Instance {
             }
             Vr::SolverLengthError => self.simulation()?.length_error(),
             Vr::WinchRemeshJump => self.simulation()?.remesh().1,
-            _ => {
-                let o = self.simulation()?.outputs();
-                match v {
-                    Vr::BodyX => o.body_position.x,
-                    Vr::BodyY => o.body_position.y,
-                    Vr::BodyZ => o.body_position.z,
-                    Vr::BodyVx => o.body_velocity.x,
-                    Vr::BodyVy => o.body_velocity.y,
-                    Vr::BodyVz => o.body_velocity.z,
-                    Vr::TopFx => o.top_force.x,
-                    Vr::TopFy => o.top_force.y,
-                    Vr::TopFz => o.top_force.z,
-                    Vr::TopTension => o.top_tension,
-                    Vr::TetherLength => o.length,
-                    Vr::TetherMinTension => o.min_tension,
-                    _ => unreachable!("every Real is listed above"),
-                }
-            }
+            _ => output_value(&self.simulation()?.outputs(), v)
+                .expect("every other Real is an output"),
         })
     }
 
@@ -490,6 +459,8 @@ impl Instance {
             Vr::EnvAtmosphere => self.params.atmosphere as i32,
             Vr::SolverMethod => self.params.method as i32,
             Vr::InitMode => self.params.init_mode as i32,
+            Vr::ModelTether => self.params.level as i32,
+            Vr::TetherSlackSegments => self.simulation()?.outputs().slack_segments as i32,
             Vr::WinchRemeshEvents => self.simulation()?.remesh().0.min(i32::MAX as u64) as i32,
             Vr::SolverEvaluations => {
                 self.simulation()?.stats().evaluations.min(i32::MAX as u64) as i32
@@ -583,7 +554,9 @@ impl Instance {
         for (&vr, &x) in vrs.iter().zip(values) {
             let v = Self::expect_type(vr, "Integer")?;
             self.settable(v)?;
+            check_choice(v.info(), x).map_err(Failure::error)?;
             match v {
+                Vr::ModelTether => p.level = TetherLevel::from_code(x).expect("checked above"),
                 Vr::TetherSegments => {
                     Self::check_range(v, x as f64)?;
                     p.segments = x;
@@ -798,21 +771,7 @@ impl Instance {
                     v.info().name
                 )));
             }
-            *o = match v {
-                Vr::BodyX => r.body_velocity.x,
-                Vr::BodyY => r.body_velocity.y,
-                Vr::BodyZ => r.body_velocity.z,
-                Vr::BodyVx => r.body_acceleration.x,
-                Vr::BodyVy => r.body_acceleration.y,
-                Vr::BodyVz => r.body_acceleration.z,
-                Vr::TopFx => r.top_force.x,
-                Vr::TopFy => r.top_force.y,
-                Vr::TopFz => r.top_force.z,
-                Vr::TopTension => r.top_tension,
-                Vr::TetherLength => r.length,
-                Vr::TetherMinTension => r.min_tension,
-                _ => unreachable!("every output is listed above"),
-            };
+            *o = output_rate_value(&r, v).expect("every Real output has a rate");
         }
         Ok(Status::Ok)
     }
@@ -870,7 +829,7 @@ impl Instance {
             }
             inp
         };
-        let central = |sim: &mut Simulation, part: &dyn Fn(Vr) -> bool| -> [f64; 12] {
+        let central = |sim: &mut Simulation, part: &dyn Fn(Vr) -> bool| -> Vec<f64> {
             // An absolute step of 1e-6 (m, m/s, m/s^2) in the largest component: truncation
             // O(1e-12) of the third derivative, round-off about 1e-16 |x| / 1e-6.
             let size = known
@@ -878,12 +837,16 @@ impl Instance {
                 .filter(|(v, _)| part(*v))
                 .fold(0.0f64, |m, &(_, dv)| m.max(dv.abs()));
             if size == 0.0 {
-                return [0.0; 12];
+                return vec![0.0; wanted.len()];
             }
             let eps = 1e-6 / size;
-            let plus = output_vector(&sim.outputs_at(&shifted(part, eps)));
-            let minus = output_vector(&sim.outputs_at(&shifted(part, -eps)));
-            std::array::from_fn(|k| (plus[k] - minus[k]) / (2.0 * eps))
+            let plus = sim.outputs_at(&shifted(part, eps));
+            let minus = sim.outputs_at(&shifted(part, -eps));
+            let value = |o, v| output_value(o, v).expect("unknowns are outputs");
+            wanted
+                .iter()
+                .map(|&v| (value(&plus, v) - value(&minus, v)) / (2.0 * eps))
+                .collect()
         };
         let rest = central(sim, &|v| !is_acc(v));
         let by_acc = central(sim, &is_acc);
@@ -898,8 +861,7 @@ impl Instance {
         }
         let df = sim.top_force_by_acceleration() * da;
         let force = sim.outputs().top_force;
-        for (o, v) in out.iter_mut().zip(&wanted) {
-            let k = *v as usize - Vr::BodyX as usize;
+        for (k, (o, v)) in out.iter_mut().zip(&wanted).enumerate() {
             *o = rest[k]
                 + match v {
                     Vr::TopFx => df.x,

@@ -11,6 +11,7 @@ use nalgebra::SVector;
 use super::atmosphere::{Atmosphere, isa_densities};
 use super::implicit::{Linearization, LinkData, Matrix, Singular};
 use super::links::LinkSolver;
+use super::loads::{DragLaw, body_drag, body_drag_derivative};
 
 /// A vector in the model's space (m, m/s, m/s^2 or N, as named where used).
 pub type Vector<const D: usize> = SVector<f64, D>;
@@ -123,6 +124,20 @@ impl<const D: usize> Workspace<D> {
     }
 }
 
+/// Mass of node `i` (0..=n), kg, from the segment lengths (m) by the half-half rule: half of
+/// each segment's mass to each end node, the body mass added to node n. Every level and
+/// every update goes through here, so a chain rebuilt from its lengths has bit-identical
+/// masses.
+pub fn lumped_mass(props: &ChainProperties, lengths: &[f64], i: usize) -> f64 {
+    let n = lengths.len();
+    let half = |k: usize| 0.5 * props.linear_density * lengths[k];
+    match i {
+        0 => half(0),
+        _ if i == n => half(n - 1) + props.body_mass,
+        _ => half(i - 1) + half(i),
+    }
+}
+
 /// Reads node `i` (0-based over nodes 1..=n) from a flat state slice.
 #[inline]
 pub fn node<const D: usize>(flat: &[f64], i: usize) -> Vector<D> {
@@ -161,16 +176,8 @@ impl<const D: usize> Chain<D> {
         chain
     }
 
-    /// Mass of node `i`, kg, from the link lengths by the half-half rule. Every update goes
-    /// through here, so a chain rebuilt from its lengths has bit-identical masses.
     fn node_mass(&self, i: usize) -> f64 {
-        let n = self.lengths.len();
-        let half = |k: usize| 0.5 * self.props.linear_density * self.lengths[k];
-        match i {
-            0 => half(0),
-            _ if i == n => half(n - 1) + self.props.body_mass,
-            _ => half(i - 1) + half(i),
-        }
+        lumped_mass(&self.props, &self.lengths, i)
     }
 
     fn update_masses(&mut self) {
@@ -357,27 +364,21 @@ impl<const D: usize> Chain<D> {
             // Node to node from the attachment (see `atmosphere::isa_densities`).
             isa_densities(&mut self.ws.rho, att.position[D - 1], pos, D);
         }
-        let kn = 0.5 * p.cd_normal * p.diameter;
-        let kt = 0.5 * p.cd_tangential * std::f64::consts::PI * p.diameter;
+        let law = DragLaw::of(p);
         let mut v_prev = att.velocity;
         for k in 0..n {
             let v_next = node::<D>(vel, k);
-            if kn != 0.0 || kt != 0.0 {
-                let e = self.ws.e[k];
+            if !law.is_zero() {
                 let rho = 0.5 * (self.ws.rho[k] + self.ws.rho[k + 1]);
                 let v_rel = wind - (v_prev + v_next) * 0.5;
-                let vt_s = v_rel.dot(&e);
-                let v_n = v_rel - e * vt_s;
-                let f = (v_n * (kn * v_n.norm()) + e * (kt * vt_s.abs() * vt_s))
-                    * (rho * self.lengths[k]);
+                let f = law.segment(&self.ws.e[k], &v_rel, rho * self.lengths[k]);
                 self.ws.force[k] += f * 0.5;
                 self.ws.force[k + 1] += f * 0.5;
             }
             v_prev = v_next;
         }
         if p.body_cd_area != 0.0 {
-            let v_rel = wind - v_prev;
-            self.ws.force[n] += v_rel * (0.5 * self.ws.rho[n] * p.body_cd_area * v_rel.norm());
+            self.ws.force[n] += body_drag(&(wind - v_prev), self.ws.rho[n], p.body_cd_area);
         }
     }
 
@@ -464,9 +465,8 @@ impl<const D: usize> Chain<D> {
     ) {
         let n = self.links();
         let p = self.props;
-        let kn = 0.5 * p.cd_normal * p.diameter;
-        let kt = 0.5 * p.cd_tangential * std::f64::consts::PI * p.diameter;
-        let drag = !p.drag_free() && (kn != 0.0 || kt != 0.0);
+        let law = DragLaw::of(&p);
+        let drag = !p.drag_free() && !law.is_zero();
         let eye = Matrix::<D>::identity();
         let (mut r0, mut v0, mut a0) = (att.position, att.velocity, att.acceleration);
         let Workspace {
@@ -485,15 +485,7 @@ impl<const D: usize> Chain<D> {
             let mut dm = Matrix::<D>::zeros();
             if drag {
                 let rho_l = 0.5 * (rho[k] + rho[k + 1]) * self.lengths[k];
-                let v_rel = wind - (v0 + v) * 0.5;
-                let vt = v_rel.dot(&ek);
-                let vn = v_rel - ek * vt;
-                let vn_norm = vn.norm();
-                dm = along * (2.0 * kt * vt.abs());
-                if vn_norm > 0.0 {
-                    dm += (proj * vn_norm + vn * vn.transpose() / vn_norm) * kn;
-                }
-                dm *= rho_l;
+                dm = law.segment_derivative(&ek, &(wind - (v0 + v) * 0.5), rho_l);
             }
             lin.links[k] = LinkData {
                 d: r - r0,
@@ -507,12 +499,7 @@ impl<const D: usize> Chain<D> {
             (r0, v0, a0) = (r, v, a);
         }
         if p.body_cd_area != 0.0 {
-            let v_rel = wind - v0;
-            let speed = v_rel.norm();
-            if speed > 0.0 {
-                lin.damping[n - 1] = (eye * speed + v_rel * v_rel.transpose() / speed)
-                    * (0.5 * rho[n] * p.body_cd_area);
-            }
+            lin.damping[n - 1] = body_drag_derivative(&(wind - v0), rho[n], p.body_cd_area);
         }
         if self.top_rate > 0.0 {
             lin.damping[0] += eye * (0.5 * p.linear_density * self.top_rate);

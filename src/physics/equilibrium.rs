@@ -7,7 +7,8 @@
 //! each link's direction is a small fixed point, solved by relaxation. With altitude-dependent
 //! density the sweep is repeated until the node altitudes settle.
 
-use super::chain::{Attachment, Chain, Vector, up};
+use super::chain::{Attachment, Chain, ChainProperties, Vector, up};
+use super::loads::DragLaw;
 
 /// Why no steady shape could be found.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,24 +42,8 @@ impl std::fmt::Display for EquilibriumError {
     }
 }
 
-/// Air load (N) on link `k` of direction `e` moving at the attachment velocity.
-fn link_drag<const D: usize>(
-    chain: &Chain<D>,
-    k: usize,
-    e: &Vector<D>,
-    v_rel: &Vector<D>,
-    rho: f64,
-) -> Vector<D> {
-    let p = chain.properties();
-    let vt_s = v_rel.dot(e);
-    let v_n = v_rel - e * vt_s;
-    let kn = 0.5 * p.cd_normal * p.diameter;
-    let kt = 0.5 * p.cd_tangential * std::f64::consts::PI * p.diameter;
-    (v_n * (kn * v_n.norm()) + e * (kt * vt_s.abs() * vt_s)) * (rho * chain.lengths()[k])
-}
-
-/// Writes the steady node positions and velocities (flat, `D * n` each) for the attachment
-/// motion `att` and wind `wind` (m/s).
+/// Writes the steady node positions and velocities (flat, `D * n` each) of a rigid chain for
+/// the attachment motion `att` and wind `wind` (m/s).
 pub fn solve<const D: usize>(
     chain: &Chain<D>,
     att: &Attachment<D>,
@@ -66,15 +51,44 @@ pub fn solve<const D: usize>(
     pos: &mut [f64],
     vel: &mut [f64],
 ) -> Result<(), EquilibriumError> {
-    let n = chain.links();
-    let p = *chain.properties();
-    let m = chain.masses();
-    let g = chain.gravity();
+    solve_shape(
+        chain.properties(),
+        chain.lengths(),
+        chain.masses(),
+        att,
+        wind,
+        pos,
+        vel,
+        None,
+    )
+}
+
+/// The steady shape for segments of the given lengths (m, which also carry the drag) and node
+/// masses m_0..m_n (kg): node positions and velocities (flat, `D * n` each) and, where asked,
+/// the segment tensions T_1..T_n (N).
+#[allow(clippy::too_many_arguments)]
+pub fn solve_shape<const D: usize>(
+    p: &ChainProperties,
+    lengths: &[f64],
+    m: &[f64],
+    att: &Attachment<D>,
+    wind: &Vector<D>,
+    pos: &mut [f64],
+    vel: &mut [f64],
+    mut tensions: Option<&mut [f64]>,
+) -> Result<(), EquilibriumError> {
+    let n = lengths.len();
+    let p = *p;
+    let g = up::<D>() * (-p.gravity);
+    let law = DragLaw::of(&p);
+    let link_drag = |k: usize, e: &Vector<D>, v_rel: &Vector<D>, rho: f64| {
+        law.segment(e, v_rel, rho * lengths[k])
+    };
     let v_rel = wind - att.velocity;
     // Start from the straight-down shape for the densities.
     let mut z = Vec::with_capacity(n + 1);
     z.push(att.position[D - 1]);
-    for l in chain.lengths() {
+    for l in lengths {
         z.push(z[z.len() - 1] - l);
     }
     let mut dirs = vec![-up::<D>(); n];
@@ -100,7 +114,7 @@ pub fn solve<const D: usize>(
             let mut iterations = 0;
             while iterations < 400 {
                 iterations += 1;
-                let t_vec = known + link_drag(chain, k, &e, &v_rel, rho_k) * 0.5;
+                let t_vec = known + link_drag(k, &e, &v_rel, rho_k) * 0.5;
                 let norm = t_vec.norm();
                 if norm.is_nan() || norm <= 1e-300 {
                     return Err(EquilibriumError::NoLoad { link: k + 1 });
@@ -120,16 +134,19 @@ pub fn solve<const D: usize>(
             if !converged {
                 return Err(EquilibriumError::NotConverged { link: k + 1 });
             }
-            let load = link_drag(chain, k, &e, &v_rel, rho_k);
+            let load = link_drag(k, &e, &v_rel, rho_k);
             let t_vec = known + load * 0.5;
             below = t_vec;
             drag_share_from_below = load * 0.5;
             dirs[k] = t_vec.normalize();
+            if let Some(t) = tensions.as_deref_mut() {
+                t[k] = t_vec.norm();
+            }
         }
         let mut r = att.position;
         let mut moved: f64 = 0.0;
         for k in 0..n {
-            r += dirs[k] * chain.lengths()[k];
+            r += dirs[k] * lengths[k];
             moved = moved.max((r[D - 1] - z[k + 1]).abs());
             z[k + 1] = r[D - 1];
         }
@@ -139,7 +156,7 @@ pub fn solve<const D: usize>(
     }
     let mut r = att.position;
     for k in 0..n {
-        r += dirs[k] * chain.lengths()[k];
+        r += dirs[k] * lengths[k];
         pos[D * k..D * k + D].copy_from_slice(r.as_slice());
         vel[D * k..D * k + D].copy_from_slice(att.velocity.as_slice());
     }

@@ -41,7 +41,12 @@ impl DragLaw {
     /// Air load on a segment of direction `e` in the relative air velocity `v_rel` (m/s), N,
     /// for `rho_l` = density times segment length (kg/m^2).
     #[inline]
-    pub fn segment<const D: usize>(&self, e: &Vector<D>, v_rel: &Vector<D>, rho_l: f64) -> Vector<D> {
+    pub fn segment<const D: usize>(
+        &self,
+        e: &Vector<D>,
+        v_rel: &Vector<D>,
+        rho_l: f64,
+    ) -> Vector<D> {
         let vt_s = v_rel.dot(e);
         let v_n = v_rel - e * vt_s;
         (v_n * (self.kn * v_n.norm()) + e * (self.kt * vt_s.abs() * vt_s)) * rho_l
@@ -80,10 +85,15 @@ pub fn body_drag<const D: usize>(v_rel: &Vector<D>, rho: f64, cd_area: f64) -> V
 /// Derivative of [`body_drag`] with respect to `v_rel`, kg/s:
 /// rho CdA (|v| I + v v^T / |v|) / 2 (zero at |v| = 0, where the drag is flat).
 #[inline]
-pub fn body_drag_derivative<const D: usize>(v_rel: &Vector<D>, rho: f64, cd_area: f64) -> Matrix<D> {
+pub fn body_drag_derivative<const D: usize>(
+    v_rel: &Vector<D>,
+    rho: f64,
+    cd_area: f64,
+) -> Matrix<D> {
     let speed = v_rel.norm();
     if speed > 0.0 {
-        (Matrix::<D>::identity() * speed + v_rel * v_rel.transpose() / speed) * (0.5 * rho * cd_area)
+        (Matrix::<D>::identity() * speed + v_rel * v_rel.transpose() / speed)
+            * (0.5 * rho * cd_area)
     } else {
         Matrix::zeros()
     }
@@ -96,7 +106,10 @@ mod tests {
     /// The derivatives against central differences of the loads (a cross-flow with an axial part).
     #[test]
     fn derivatives_match_differences() {
-        let law = DragLaw { kn: 0.0018, kt: 4.7e-5 };
+        let law = DragLaw {
+            kn: 0.0018,
+            kt: 4.7e-5,
+        };
         let e = Vector::<3>::new(0.3, -0.2, -0.9).normalize();
         let v = Vector::<3>::new(7.0, -2.0, 1.5);
         let dm = law.segment_derivative(&e, &v, 0.9 * 5.5);
@@ -104,11 +117,15 @@ mod tests {
         for j in 0..3 {
             let mut dv = Vector::<3>::zeros();
             dv[j] = 1e-6;
-            let fd = (law.segment(&e, &(v + dv), 0.9 * 5.5) - law.segment(&e, &(v - dv), 0.9 * 5.5))
+            let fd = (law.segment(&e, &(v + dv), 0.9 * 5.5)
+                - law.segment(&e, &(v - dv), 0.9 * 5.5))
                 / 2e-6;
             let bd = (body_drag(&(v + dv), 0.9, 0.05) - body_drag(&(v - dv), 0.9, 0.05)) / 2e-6;
             for i in 0..3 {
-                assert!((fd[i] - dm[(i, j)]).abs() < 1e-9 * dm.amax(), "segment {i}{j}");
+                assert!(
+                    (fd[i] - dm[(i, j)]).abs() < 1e-9 * dm.amax(),
+                    "segment {i}{j}"
+                );
                 assert!((bd[i] - db[(i, j)]).abs() < 1e-9 * db.amax(), "body {i}{j}");
             }
         }

@@ -1,0 +1,744 @@
+//! The dynamic tether levels (rigid, elastic): nodes 1..n with positions and velocities as
+//! the state, stepped between communication points by the shared [`Stepper`], with payout
+//! events (split, merge, winch limits) at their exact times.
+//!
+//! A dynamic level is a [`NodeModel`]: the node dynamics (accelerations from the state), their
+//! linearization for implicit steps, and what the level does at a split or merge of the first
+//! segment. Everything else (the step loop, relative coordinates, events, outputs and their
+//! derivatives, serialization) is written once here for every such level.
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::TetherModel;
+use super::io::{InputRates, Inputs, Motion, OutputRates, Outputs, attachment, embed, lift};
+use super::stepper::Stepper;
+use crate::bytes::{ByteReader, ByteWriter};
+use crate::error::ModelError;
+use crate::integrator::{Linearized, Stats, System};
+use crate::params::Parameters;
+use crate::payout::{Event, Winch};
+use crate::physics::chain::{Attachment, ChainProperties, Vector, node};
+
+/// The node dynamics of one dynamic tether level, in `D` dimensions (2 planar, 3 spatial).
+///
+/// The state lives outside, as flat slices: positions (m) and velocities (m/s) of nodes 1..n,
+/// `D * n` numbers each; node 0 rides with the attachment. "Lengths" are the segments' own
+/// (unstretched) lengths, which payout changes at the first segment.
+pub trait NodeModel<const D: usize>: Clone + std::fmt::Debug + Send + 'static {
+    /// True when the level keeps its segment lengths exactly (a rigid chain): any mismatch
+    /// between the master's attachment position and the one the state was consistent with
+    /// then moves the whole chain with it. A compliant level absorbs only mismatches the
+    /// inputs' own change explains (see [`Engine`]), so that a real jump acts.
+    const RIGID: bool;
+
+    /// The level with segments of these lengths (m), its constants from the parameters.
+    fn build(params: &Parameters, lengths: Vec<f64>) -> Self;
+    /// Writes the initial state (`init.mode`) for the attachment `att` and wind (m/s).
+    fn initial_state(
+        &self,
+        params: &Parameters,
+        att: &Attachment<D>,
+        wind: &Vector<D>,
+        pos: &mut [f64],
+        vel: &mut [f64],
+    ) -> Result<(), ModelError>;
+    /// Number of segments n.
+    fn links(&self) -> usize;
+    /// Segment (unstretched) lengths, m.
+    fn lengths(&self) -> &[f64];
+    /// Deployed (unstretched) length, m.
+    fn total_length(&self) -> f64 {
+        self.lengths().iter().sum()
+    }
+    /// Node masses m_0..m_n, kg.
+    fn masses(&self) -> &[f64];
+    /// The physical constants in use.
+    fn properties(&self) -> &ChainProperties;
+    /// Changes the tunable constants (drag coefficients, constant density, damping).
+    fn set_tunables(&mut self, params: &Parameters);
+    /// Sets the first segment's length (m), its rate (m/s) and second derivative (m/s^2).
+    fn set_top(&mut self, length: f64, rate: f64, accel: f64);
+    /// The first segment's length rate, m/s.
+    fn top_rate(&self) -> f64;
+    /// The first segment's second length derivative, m/s^2.
+    fn top_accel(&self) -> f64;
+    /// Node accelerations (m/s^2, flat) into `acc`; tensions and forces kept for the outputs.
+    fn evaluate(
+        &mut self,
+        att: &Attachment<D>,
+        wind: &Vector<D>,
+        pos: &[f64],
+        vel: &[f64],
+        acc: &mut [f64],
+    );
+    /// The force on the attachment from the last evaluation, N.
+    fn top_force(&self, att: &Attachment<D>) -> Vector<D>;
+    /// Smallest segment tension of the last evaluation, N.
+    fn min_tension(&self) -> f64;
+    /// Largest segment tension of the last evaluation, N.
+    fn max_tension(&self) -> f64;
+    /// Segments at zero tension in the last evaluation.
+    fn slack_segments(&self) -> u32;
+    /// The axial apparent mass at the attachment (kg) from the last evaluation: the mass an
+    /// axial attachment acceleration drives at once (0 for a compliant tether).
+    fn axial_apparent_mass(&mut self) -> f64;
+    /// Captures the linearization at the last evaluation (same arguments; `acc` its result).
+    fn linearize(
+        &mut self,
+        att: &Attachment<D>,
+        wind: &Vector<D>,
+        pos: &[f64],
+        vel: &[f64],
+        acc: &[f64],
+    );
+    /// Factors I - beta J (beta in s); false when singular.
+    fn factor(&mut self, beta: f64) -> bool;
+    /// Solves (I - beta J) x = b in place (position and velocity parts).
+    fn solve_linear(&mut self, pos: &mut [f64], vel: &mut [f64]);
+    /// Largest step (s) the explicit integrator may take from the last evaluation.
+    fn max_step(&self) -> f64;
+    /// Moves the state onto the level's constraints (a rigid chain's lengths); returns the
+    /// relative error found before (0 for a level without constraints).
+    fn project(&mut self, att: &Attachment<D>, pos: &mut [f64], vel: &mut [f64]) -> f64;
+    /// Largest relative segment-length error against the constraints (0 without any).
+    fn length_error(&self, att: &Attachment<D>, pos: &[f64]) -> f64;
+    /// Splits the first segment at `top` (m, its own length) from the attachment; returns the
+    /// new flat positions and velocities.
+    fn split_top(
+        &mut self,
+        top: f64,
+        att: &Attachment<D>,
+        pos: &[f64],
+        vel: &[f64],
+    ) -> (Vec<f64>, Vec<f64>);
+    /// Merges the first two segments; returns the new flat positions and velocities.
+    fn merge_top(&mut self, pos: &[f64], vel: &[f64]) -> (Vec<f64>, Vec<f64>);
+    /// Mechanical energy of the free nodes (kinetic, gravitational, elastic) for the
+    /// attachment at `top` (m), J.
+    fn energy(&self, top: &Vector<D>, pos: &[f64], vel: &[f64]) -> f64;
+}
+
+/// Moves every node of a flat position vector by `delta` (m).
+fn translate<const D: usize>(pos: &mut [f64], delta: &Vector<D>) {
+    if delta.iter().all(|&d| d == 0.0) {
+        return;
+    }
+    for node in pos.chunks_exact_mut(D) {
+        for (x, d) in node.iter_mut().zip(delta.iter()) {
+            *x += d;
+        }
+    }
+}
+
+/// The chain, its state and its stepper, for one dimension of motion.
+#[derive(Clone, Debug)]
+pub struct Engine<const D: usize, C: NodeModel<D>> {
+    chain: C,
+    /// Positions (first D n entries, m) and velocities (last D n entries, m/s) of nodes 1..n.
+    y: Vec<f64>,
+    /// A copy of the state for outputs at changed inputs.
+    scratch: Vec<f64>,
+    /// Scratch for the absolute state while integrating in relative coordinates.
+    absolute: Vec<f64>,
+    acc: Vec<f64>,
+    stepper: Stepper,
+    /// Largest relative link-length error at the end of the last step, against the
+    /// attachment motion that step integrated with (the constraint drift left after projection).
+    drift: f64,
+    /// The attachment motion the state is consistent with (where the last step, or the
+    /// initialization, left it).
+    anchor: Anchor<D>,
+}
+
+/// The attachment motion a state is consistent with, and the step that led there.
+#[derive(Clone, Copy, Debug)]
+struct Anchor<const D: usize> {
+    /// Position, m.
+    position: Vector<D>,
+    /// Velocity, m/s.
+    velocity: Vector<D>,
+    /// Acceleration, m/s^2.
+    acceleration: Vector<D>,
+    /// Length of the communication step that ended here, s (0 at initialization).
+    span: f64,
+}
+
+impl<const D: usize> Anchor<D> {
+    fn at(att: &Attachment<D>, span: f64) -> Self {
+        Anchor {
+            position: att.position,
+            velocity: att.velocity,
+            acceleration: att.acceleration,
+            span,
+        }
+    }
+
+    /// Moves a state consistent with this anchor to the master's attachment `att`.
+    ///
+    /// A rigid level always moves the whole chain by the position mismatch (its velocity
+    /// mismatch is taken up by the projection, an impulse), so a jump of any size keeps the
+    /// chain's shape. A compliant level moves the chain (positions and velocities) only by a
+    /// mismatch that the change of the inputs explains: a master sampling a smooth path where
+    /// the FMU extrapolated at constant acceleration over the last step of length h differs
+    /// from it by about j h^3 / 6 in position and j h^2 / 2 in velocity, while its
+    /// acceleration input changed by about j h. So a mismatch with |dv| <= |da| h and
+    /// |dp| <= (|da| h + |dv|) h (plus a round-off floor) is the FMU's own extrapolation error
+    /// and is absorbed; a larger one is a real jump of the attachment and acts on the first
+    /// segment (a stretch, or a velocity step through its damping).
+    fn follow<C: NodeModel<D>>(
+        &self,
+        chain: &C,
+        att: &Attachment<D>,
+        pos: &mut [f64],
+        vel: &mut [f64],
+    ) {
+        let dp = att.position - self.position;
+        if C::RIGID {
+            translate(pos, &dp);
+            return;
+        }
+        let dv = att.velocity - self.velocity;
+        let da = (att.acceleration - self.acceleration).norm();
+        let h = self.span;
+        let floor_p = 64.0 * f64::EPSILON * (att.position.amax() + chain.total_length());
+        let floor_v = 64.0 * f64::EPSILON * (att.velocity.amax() + 1.0);
+        let smooth =
+            dv.norm() <= da * h + floor_v && dp.norm() <= (da * h + dv.norm()) * h + floor_p;
+        if smooth {
+            translate(pos, &dp);
+            translate(vel, &dv);
+        }
+    }
+
+    fn encode(&self, w: &mut ByteWriter) {
+        for v in [self.position, self.velocity, self.acceleration] {
+            v.iter().for_each(|&x| w.f64(x));
+        }
+        w.f64(self.span);
+    }
+
+    fn decode(r: &mut ByteReader) -> Result<Self, String> {
+        let mut v = [Vector::<D>::zeros(); 3];
+        for x in v.iter_mut().flat_map(|v| v.iter_mut()) {
+            *x = r.f64()?;
+        }
+        let span = r.f64()?;
+        if !(v.iter().all(|v| v.iter().all(|x| x.is_finite())) && span.is_finite() && span >= 0.0) {
+            return Err("attachment anchor must be finite".into());
+        }
+        Ok(Anchor {
+            position: v[0],
+            velocity: v[1],
+            acceleration: v[2],
+            span,
+        })
+    }
+}
+
+/// The right-hand side of one communication step from `t0`, in coordinates relative to the
+/// attachment: the integrator's state is z = (r_i - r_0(t), v_i - v_0(t)).
+///
+/// In absolute coordinates the attachment's motion enters the dynamics through the stiff
+/// links, as an explicit time dependence that a Rosenbrock-W method (whose Jacobian has no
+/// time column) would feel as a stiff forcing; relative to the attachment it is only the
+/// uniform inertial load -a_0(t) (plus the slow drag and density terms). The Jacobian with
+/// respect to z is the same as with respect to the absolute state.
+struct StepSystem<'a, const D: usize, C: NodeModel<D>> {
+    chain: &'a mut C,
+    motion: Motion<D>,
+    t0: f64,
+    pos_scale: f64,
+    vel_scale: f64,
+    /// First-link length at `top_t0`, m, and its constant rate, m/s.
+    top_length: f64,
+    top_t0: f64,
+    top_rate: f64,
+    /// Scratch for the absolute state.
+    absolute: &'a mut Vec<f64>,
+}
+
+/// Adds (sign 1) or removes (sign -1) the attachment's position and velocity from a flat
+/// state (positions then velocities) in place.
+fn shift<const D: usize>(y: &mut [f64], att: &Attachment<D>, sign: f64) {
+    let m = y.len() / 2;
+    let (pos, vel) = y.split_at_mut(m);
+    for (chunk_p, chunk_v) in pos.chunks_exact_mut(D).zip(vel.chunks_exact_mut(D)) {
+        for c in 0..D {
+            chunk_p[c] += sign * att.position[c];
+            chunk_v[c] += sign * att.velocity[c];
+        }
+    }
+}
+
+impl<const D: usize, C: NodeModel<D>> StepSystem<'_, D, C> {
+    /// Puts the first link at its length at time `t` and returns the attachment there.
+    fn at(&mut self, t: f64) -> Attachment<D> {
+        let l1 = self.top_length + self.top_rate * (t - self.top_t0);
+        self.chain.set_top(l1, self.top_rate, 0.0);
+        self.motion.attachment(t - self.t0)
+    }
+
+    /// The attachment at `t` with the absolute state of `z` in `self.absolute`.
+    fn absolute(&mut self, t: f64, z: &[f64]) -> Attachment<D> {
+        let att = self.at(t);
+        self.absolute.clear();
+        self.absolute.extend_from_slice(z);
+        shift(self.absolute, &att, 1.0);
+        att
+    }
+}
+
+impl<const D: usize, C: NodeModel<D>> System for StepSystem<'_, D, C> {
+    fn dim(&self) -> usize {
+        2 * D * self.chain.links()
+    }
+    fn rhs(&mut self, t: f64, z: &[f64], dz: &mut [f64]) {
+        let m = D * self.chain.links();
+        let att = self.absolute(t, z);
+        let wind = self.motion.wind(t - self.t0);
+        let (pos, vel) = self.absolute.split_at(m);
+        let (dpos, dvel) = dz.split_at_mut(m);
+        dpos.copy_from_slice(&z[m..]);
+        self.chain.evaluate(&att, &wind, pos, vel, dvel);
+        for chunk in dvel.chunks_exact_mut(D) {
+            for (x, a) in chunk.iter_mut().zip(att.acceleration.iter()) {
+                *x -= a;
+            }
+        }
+    }
+    fn project(&mut self, t: f64, z: &mut [f64]) {
+        let m = D * self.chain.links();
+        let att = self.absolute(t, z);
+        let (pos, vel) = self.absolute.split_at_mut(m);
+        self.chain.project(&att, pos, vel);
+        z.copy_from_slice(self.absolute);
+        shift(z, &att, -1.0);
+    }
+    fn max_step(&self) -> f64 {
+        self.chain.max_step()
+    }
+    fn scale(&self, s: &mut [f64]) {
+        let m = D * self.chain.links();
+        s[..m].iter_mut().for_each(|x| *x = self.pos_scale);
+        s[m..].iter_mut().for_each(|x| *x = self.vel_scale);
+    }
+}
+
+impl<const D: usize, C: NodeModel<D>> Linearized for StepSystem<'_, D, C> {
+    fn linearize(&mut self, t: f64, _z: &[f64], dz: &[f64]) {
+        let m = D * self.chain.links();
+        // Called right after rhs(t, z) (the trait's contract), which left z's absolute state
+        // in the scratch and the chain's evaluation there; the accelerations go after it.
+        debug_assert_eq!(self.absolute.len(), 2 * m);
+        let att = self.at(t);
+        let wind = self.motion.wind(t - self.t0);
+        self.absolute.extend_from_slice(&dz[m..]);
+        for chunk in self.absolute[2 * m..].chunks_exact_mut(D) {
+            for (x, a) in chunk.iter_mut().zip(att.acceleration.iter()) {
+                *x += a;
+            }
+        }
+        let (pos, rest) = self.absolute.split_at(m);
+        let (vel, acc) = rest.split_at(m);
+        self.chain.linearize(&att, &wind, pos, vel, acc);
+    }
+    fn factor(&mut self, beta: f64) -> bool {
+        self.chain.factor(beta)
+    }
+    fn solve(&mut self, x: &mut [f64]) {
+        let m = D * self.chain.links();
+        let (pos, vel) = x.split_at_mut(m);
+        self.chain.solve_linear(pos, vel);
+    }
+}
+
+impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
+    fn new(params: &Parameters, inputs: &Inputs) -> Result<Self, ModelError> {
+        let n = params.segments as usize;
+        let l = params.length / n as f64;
+        let chain = C::build(params, vec![l; n]);
+        let mut y = vec![0.0; 2 * D * n];
+        let att = attachment::<D>(inputs);
+        let wind = embed::<D>(&inputs.wind);
+        {
+            let (pos, vel) = y.split_at_mut(D * n);
+            chain.initial_state(params, &att, &wind, pos, vel)?;
+        }
+        let drift = chain.length_error(&att, &y[..D * n]);
+        Ok(Engine {
+            chain,
+            scratch: y.clone(),
+            absolute: y.clone(),
+            acc: vec![0.0; D * n],
+            y,
+            stepper: Stepper::new(params.method, params.tolerance),
+            drift,
+            anchor: Anchor::at(&att, 0.0),
+        })
+    }
+
+    fn outputs(&mut self, inputs: &Inputs, winch: &Winch) -> Outputs {
+        let m = D * self.chain.links();
+        let att = attachment::<D>(inputs);
+        let rate = winch.effective_rate(inputs.winch_rate, self.chain.total_length());
+        self.chain.set_top(self.chain.lengths()[0], rate, 0.0);
+        let wind = embed::<D>(&inputs.wind);
+        self.scratch.copy_from_slice(&self.y);
+        let (pos, vel) = self.scratch.split_at_mut(m);
+        self.anchor.follow(&self.chain, &att, pos, vel);
+        self.chain.project(&att, pos, vel);
+        self.chain.evaluate(&att, &wind, pos, vel, &mut self.acc);
+        let top = lift(&self.chain.top_force(&att));
+        let last = self.chain.links() - 1;
+        Outputs {
+            body_position: lift(&node::<D>(pos, last)),
+            body_velocity: lift(&node::<D>(vel, last)),
+            top_force: top,
+            top_tension: top.norm(),
+            length: self.chain.total_length(),
+            min_tension: self.chain.min_tension(),
+            max_tension: self.chain.max_tension(),
+            slack_segments: self.chain.slack_segments(),
+        }
+    }
+
+    /// Time derivatives of the outputs at the current state, inputs and input derivatives.
+    ///
+    /// Body position and velocity rates are exact (velocity, acceleration). The force rates
+    /// are central differences along the trajectory over +-1e-6 s: exact to O(1e-12 s^2)
+    /// times the force's third time derivative.
+    fn output_rates(&mut self, inputs: &Inputs, rates: &InputRates, winch: &Winch) -> OutputRates {
+        const DT: f64 = 1e-6;
+        let m = D * self.chain.links();
+        let motion = Motion::<D>::new(inputs, rates);
+        let rate = winch.effective_rate(inputs.winch_rate, self.chain.total_length());
+        let l1 = self.chain.lengths()[0];
+        let att = motion.attachment(0.0);
+        self.chain.set_top(l1, rate, 0.0);
+        self.scratch.copy_from_slice(&self.y);
+        {
+            let (pos, vel) = self.scratch.split_at_mut(m);
+            self.anchor.follow(&self.chain, &att, pos, vel);
+            self.chain.project(&att, pos, vel);
+            self.chain
+                .evaluate(&att, &motion.wind(0.0), pos, vel, &mut self.acc);
+        }
+        let last = self.chain.links() - 1;
+        let body_velocity = lift(&node::<D>(&self.scratch[m..], last));
+        let body_acceleration = lift(&node::<D>(&self.acc, last));
+        let base = self.scratch.clone();
+        let acc = self.acc.clone();
+        let mut sample = |sign: f64| {
+            let tau = sign * DT;
+            let mut y = base.clone();
+            for i in 0..m {
+                y[i] += tau * base[m + i];
+                y[m + i] += tau * acc[i];
+            }
+            let att = motion.attachment(tau);
+            self.chain.set_top(l1 + rate * tau, rate, 0.0);
+            let (pos, vel) = y.split_at(m);
+            self.chain
+                .evaluate(&att, &motion.wind(tau), pos, vel, &mut self.acc);
+            let f = lift(&self.chain.top_force(&att));
+            (
+                f,
+                f.norm(),
+                self.chain.min_tension(),
+                self.chain.max_tension(),
+            )
+        };
+        let (f_plus, t_plus, min_plus, max_plus) = sample(1.0);
+        let (f_minus, t_minus, min_minus, max_minus) = sample(-1.0);
+        self.chain.set_top(l1, rate, 0.0);
+        OutputRates {
+            body_velocity,
+            body_acceleration,
+            top_force: (f_plus - f_minus) / (2.0 * DT),
+            top_tension: (t_plus - t_minus) / (2.0 * DT),
+            length: rate,
+            min_tension: (min_plus - min_minus) / (2.0 * DT),
+            max_tension: (max_plus - max_minus) / (2.0 * DT),
+        }
+    }
+
+    /// dF_top/da_0 (3 x 3, kg) at the current state and inputs.
+    fn top_force_by_acceleration(&mut self, inputs: &Inputs, winch: &Winch) -> Matrix3<f64> {
+        self.outputs(inputs, winch);
+        let m_ax = self.chain.axial_apparent_mass();
+        let (pos, _) = self.scratch.split_at(D * self.chain.links());
+        let att = attachment::<D>(inputs);
+        let e = lift(&(node::<D>(pos, 0) - att.position).normalize());
+        let m0 = self.chain.masses()[0];
+        let mut jac = -(e * e.transpose()) * m_ax;
+        for k in 0..3 {
+            if D == 3 || k != 1 {
+                jac[(k, k)] -= m0;
+            }
+        }
+        jac
+    }
+
+    fn node_positions(&self) -> Vec<Vector3<f64>> {
+        (0..self.chain.links())
+            .map(|k| lift(&node::<D>(&self.y, k)))
+            .collect()
+    }
+
+    /// Projects the state onto the constraints at the attachment `att`.
+    ///
+    /// A mismatch between `att` and the attachment position the state was consistent with
+    /// (an input the master set away from where the last step ended) first moves the whole
+    /// chain with it, so that a jump of any size keeps the chain's shape; the projection
+    /// then only removes drift and takes up the velocity mismatch (an impulse).
+    fn project(&mut self, att: &Attachment<D>) {
+        let m = D * self.chain.links();
+        let (pos, vel) = self.y.split_at_mut(m);
+        self.anchor.follow(&self.chain, att, pos, vel);
+        self.anchor = Anchor::at(att, self.anchor.span);
+        self.chain.project(att, pos, vel);
+    }
+
+    /// Top tension (N) of the current state at attachment `att`.
+    fn top_tension(&mut self, att: &Attachment<D>, wind: &Vector<D>) -> f64 {
+        let m = D * self.chain.links();
+        let (pos, vel) = self.y.split_at(m);
+        self.chain.evaluate(att, wind, pos, vel, &mut self.acc);
+        self.chain.top_force(att).norm()
+    }
+
+    /// Applies a re-meshing or limit event at the attachment state `att`, and records the
+    /// relative jump in top tension a re-meshing causes.
+    fn apply(&mut self, event: Event, att: &Attachment<D>, wind: &Vector<D>, winch: &mut Winch) {
+        let before = self.top_tension(att, wind);
+        let m = D * self.chain.links();
+        match event {
+            Event::Split => {
+                let top = self.chain.lengths()[0] - winch.nominal;
+                let (pos, vel) = self.chain.split_top(top, att, &self.y[..m], &self.y[m..]);
+                self.y = [pos, vel].concat();
+            }
+            Event::Merge => {
+                let (pos, vel) = self.chain.merge_top(&self.y[..m], &self.y[m..]);
+                self.y = [pos, vel].concat();
+            }
+            Event::Limit(limit) => {
+                // Land the deployed length on the limit exactly and hold the winch there.
+                let others: f64 = self.chain.lengths()[1..].iter().sum();
+                self.chain.set_top(limit - others, 0.0, 0.0);
+                if !winch.at_limit {
+                    winch.at_limit = true;
+                    winch.notices.push(format!(
+                        "winch stopped: the deployed length reached {limit} m (winch.min_length = {} m, \
+                         winch.max_length = {} m); the winch rate is ignored while it would go further",
+                        winch.min_length, winch.max_length
+                    ));
+                }
+            }
+        }
+        let n = self.chain.links();
+        self.scratch.resize(2 * D * n, 0.0);
+        self.acc.resize(D * n, 0.0);
+        self.project(att);
+        if event != Event::Split && event != Event::Merge {
+            return;
+        }
+        let after = self.top_tension(att, wind);
+        winch.remesh_events += 1;
+        winch.remesh_jump = winch
+            .remesh_jump
+            .max((after - before).abs() / before.abs().max(1e-300));
+    }
+
+    /// Integrates from t to t + h, stopping at each re-meshing and limit event on the way.
+    fn step(
+        &mut self,
+        t: f64,
+        h: f64,
+        inputs: &Inputs,
+        rates: &InputRates,
+        tol: f64,
+        winch: &mut Winch,
+    ) -> Result<(), ModelError> {
+        let motion = Motion::<D>::new(inputs, rates);
+        let mut tau = 0.0;
+        loop {
+            let length = self.chain.total_length();
+            let rate = winch.effective_rate(inputs.winch_rate, length);
+            if rate != 0.0 {
+                winch.at_limit = false;
+            }
+            let l1 = self.chain.lengths()[0];
+            self.chain.set_top(l1, rate, 0.0);
+            let att = motion.attachment(tau);
+            self.project(&att);
+            if rate == 0.0 && inputs.winch_rate != 0.0 && !winch.at_limit {
+                // The limit was reached exactly at the end of the last step: stop here.
+                let limit = if inputs.winch_rate < 0.0 {
+                    winch.min_length
+                } else {
+                    winch.max_length
+                };
+                self.apply(Event::Limit(limit), &att, &motion.wind(tau), winch);
+                continue;
+            }
+            let next = winch.next_event(l1, length, self.chain.links(), rate);
+            let (end, event) = match next {
+                Some((dt, event)) if tau + dt.max(0.0) < h => (tau + dt.max(0.0), Some(event)),
+                _ => (h, None),
+            };
+            if end > tau {
+                let mut sys = StepSystem {
+                    motion,
+                    t0: t,
+                    pos_scale: length,
+                    vel_scale: (self.chain.properties().gravity * length).sqrt().max(1.0),
+                    top_length: l1,
+                    top_t0: t + tau,
+                    top_rate: rate,
+                    chain: &mut self.chain,
+                    absolute: &mut self.absolute,
+                };
+                let t_end = if end == h { t + h } else { t + end };
+                shift(&mut self.y, &att, -1.0);
+                let result = self
+                    .stepper
+                    .integrate(&mut sys, t + tau, t_end, &mut self.y, tol);
+                let reached = result.map_or_else(|e| e.time(), |()| t_end);
+                let att_end = sys.at(reached);
+                shift(&mut self.y, &att_end, 1.0);
+                let m = D * self.chain.links();
+                self.drift = self.chain.length_error(&att_end, &self.y[..m]);
+                self.anchor = Anchor::at(&att_end, h);
+                result.map_err(|e| ModelError::StepFailed {
+                    time: e.time(),
+                    reason: e.to_string(),
+                })?;
+            }
+            match event {
+                Some(event) => {
+                    tau = end;
+                    let (att, wind) = (motion.attachment(tau), motion.wind(tau));
+                    self.apply(event, &att, &wind, winch);
+                }
+                None => return Ok(()),
+            }
+        }
+    }
+}
+
+impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
+    fn encode(&self, w: &mut ByteWriter) {
+        w.f64s(self.chain.lengths());
+        w.f64(self.chain.top_rate());
+        w.f64(self.chain.top_accel());
+        w.f64s(&self.y);
+        w.f64(self.drift);
+        self.anchor.encode(w);
+        self.stepper.encode(w);
+    }
+
+    fn decode(params: &Parameters, r: &mut ByteReader) -> Result<Self, String> {
+        let lengths = r.f64s()?;
+        if lengths.is_empty() || lengths.iter().any(|l| !(l.is_finite() && *l > 0.0)) {
+            return Err("link lengths must be positive and finite".into());
+        }
+        let (rate, accel) = (r.f64()?, r.f64()?);
+        let y = r.f64s()?;
+        let n = lengths.len();
+        if y.len() != 2 * D * n || y.iter().any(|v| !v.is_finite()) {
+            return Err(format!(
+                "state vector of {} numbers does not fit {n} links",
+                y.len()
+            ));
+        }
+        let mut chain = C::build(params, lengths);
+        chain.set_top(chain.lengths()[0], rate, accel);
+        let drift = r.f64()?;
+        let anchor = Anchor::decode(r)?;
+        let stepper = Stepper::decode(params, r)?;
+        Ok(Engine {
+            chain,
+            scratch: y.clone(),
+            absolute: y.clone(),
+            acc: vec![0.0; D * n],
+            y,
+            stepper,
+            drift,
+            anchor,
+        })
+    }
+}
+
+impl<const D: usize, C: NodeModel<D>> TetherModel for Engine<D, C> {
+    fn outputs(&mut self, inputs: &Inputs, winch: &Winch) -> Outputs {
+        Engine::outputs(self, inputs, winch)
+    }
+    fn output_rates(&mut self, inputs: &Inputs, rates: &InputRates, winch: &Winch) -> OutputRates {
+        Engine::output_rates(self, inputs, rates, winch)
+    }
+    fn top_force_by_acceleration(&mut self, inputs: &Inputs, winch: &Winch) -> Matrix3<f64> {
+        Engine::top_force_by_acceleration(self, inputs, winch)
+    }
+    fn step(
+        &mut self,
+        t: f64,
+        h: f64,
+        inputs: &Inputs,
+        rates: &InputRates,
+        tol: f64,
+        winch: &mut Winch,
+    ) -> Result<(), ModelError> {
+        Engine::step(self, t, h, inputs, rates, tol, winch)
+    }
+    fn set_tunables(&mut self, params: &Parameters) {
+        self.chain.set_tunables(params);
+    }
+    fn set_budget(&mut self, budget: u64) {
+        self.stepper.set_budget(budget);
+    }
+    fn stats(&self) -> Stats {
+        self.stepper.stats()
+    }
+    fn length_error(&self) -> f64 {
+        self.drift
+    }
+    fn node_positions(&self) -> Vec<Vector3<f64>> {
+        Engine::node_positions(self)
+    }
+    fn energy(&self) -> f64 {
+        let m = self.y.len() / 2;
+        self.chain
+            .energy(&self.anchor.position, &self.y[..m], &self.y[m..])
+    }
+    fn encode(&self, w: &mut ByteWriter) {
+        Engine::encode(self, w)
+    }
+    fn clone_box(&self) -> Box<dyn TetherModel> {
+        Box::new(self.clone())
+    }
+}
+
+/// Builds the dynamic level `C` in the dimension the parameters ask for.
+pub fn build<C2: NodeModel<2>, C3: NodeModel<3>>(
+    params: &Parameters,
+    inputs: &Inputs,
+) -> Result<Box<dyn TetherModel>, ModelError> {
+    Ok(if params.planar {
+        Box::new(Engine::<2, C2>::new(params, inputs)?)
+    } else {
+        Box::new(Engine::<3, C3>::new(params, inputs)?)
+    })
+}
+
+/// Reads the dynamic level `C` back from a serialized state.
+pub fn decode<C2: NodeModel<2>, C3: NodeModel<3>>(
+    params: &Parameters,
+    r: &mut ByteReader,
+) -> Result<Box<dyn TetherModel>, String> {
+    Ok(if params.planar {
+        Box::new(Engine::<2, C2>::decode(params, r)?)
+    } else {
+        Box::new(Engine::<3, C3>::decode(params, r)?)
+    })
+}

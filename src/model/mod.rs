@@ -1,0 +1,92 @@
+//! The model seam: every tether level implements [`TetherModel`], and the simulation, the
+//! FMI layer, the variable table and state serialization see only that.
+//!
+//! - [`io`]: the inputs, outputs and input derivatives every level shares;
+//! - [`dynamic`]: the dynamic levels' shared engine (state, events, outputs) over a
+//!   [`dynamic::NodeModel`], the node dynamics a dynamic level supplies;
+//! - [`stepper`]: the integrators and the rule that picks one, shared by the dynamic levels;
+//! - [`rigid`], [`elastic`]: the two dynamic levels' node models;
+//! - [`quasi_static`]: the steady continuous shape at each communication point.
+//!
+//! A new level is a module here, a variant of [`crate::params::TetherLevel`] (with its row in
+//! the variable table's choices) and one arm in [`build`] and [`decode`]; nothing in
+//! `src/fmi/` changes.
+
+pub mod dynamic;
+pub mod elastic;
+pub mod io;
+pub mod quasi_static;
+pub mod rigid;
+pub mod stepper;
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::bytes::{ByteReader, ByteWriter};
+use crate::error::ModelError;
+use crate::integrator::Stats;
+use crate::params::{Parameters, TetherLevel};
+use crate::payout::Winch;
+use crate::physics::chain::Chain;
+use crate::physics::elastic::ElasticChain;
+use io::{InputRates, Inputs, OutputRates, Outputs};
+
+/// One tether level: its state between communication points, stepped by the simulation.
+pub trait TetherModel: std::fmt::Debug + Send {
+    /// The outputs at the current state for the inputs `inputs`.
+    fn outputs(&mut self, inputs: &Inputs, winch: &Winch) -> Outputs;
+    /// Time derivatives of the outputs for the inputs and their derivatives.
+    fn output_rates(&mut self, inputs: &Inputs, rates: &InputRates, winch: &Winch) -> OutputRates;
+    /// dF_top / d(airship acceleration), kg: minus the apparent mass the airship feels.
+    fn top_force_by_acceleration(&mut self, inputs: &Inputs, winch: &Winch) -> Matrix3<f64>;
+    /// Advances from `t` by `h` (s) under the inputs and their derivatives, to the relative
+    /// accuracy `tol`; on failure the state is valid at the time the error reports.
+    fn step(
+        &mut self,
+        t: f64,
+        h: f64,
+        inputs: &Inputs,
+        rates: &InputRates,
+        tol: f64,
+        winch: &mut Winch,
+    ) -> Result<(), ModelError>;
+    /// Takes over the tunable parameters.
+    fn set_tunables(&mut self, params: &Parameters);
+    /// The internal step budget of one communication step.
+    fn set_budget(&mut self, budget: u64);
+    /// Work done so far.
+    fn stats(&self) -> Stats;
+    /// Largest relative constraint (link-length) error of the state (0 without constraints).
+    fn length_error(&self) -> f64;
+    /// Positions of nodes 1..n as 3-D vectors, m (the level's discrete shape).
+    fn node_positions(&self) -> Vec<Vector3<f64>>;
+    /// Mechanical energy of the state, J.
+    fn energy(&self) -> f64;
+    /// Appends the state to a serialized FMU state (read back by [`decode`]).
+    fn encode(&self, w: &mut ByteWriter);
+    /// A boxed copy (FMU states hold copies).
+    fn clone_box(&self) -> Box<dyn TetherModel>;
+}
+
+impl Clone for Box<dyn TetherModel> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
+}
+
+/// The level `model.tether` selects, initialized under `inputs`.
+pub fn build(params: &Parameters, inputs: &Inputs) -> Result<Box<dyn TetherModel>, ModelError> {
+    match params.level {
+        TetherLevel::Rigid => dynamic::build::<Chain<2>, Chain<3>>(params, inputs),
+        TetherLevel::Elastic => dynamic::build::<ElasticChain<2>, ElasticChain<3>>(params, inputs),
+        TetherLevel::QuasiStatic => quasi_static::build(params, inputs),
+    }
+}
+
+/// The level `model.tether` selects, read back from a serialized state.
+pub fn decode(params: &Parameters, r: &mut ByteReader) -> Result<Box<dyn TetherModel>, String> {
+    match params.level {
+        TetherLevel::Rigid => dynamic::decode::<Chain<2>, Chain<3>>(params, r),
+        TetherLevel::Elastic => dynamic::decode::<ElasticChain<2>, ElasticChain<3>>(params, r),
+        TetherLevel::QuasiStatic => quasi_static::decode(params, r),
+    }
+}

@@ -1,0 +1,311 @@
+//! The quasi-static level (`model.tether` = 3): no chain dynamics and no discretization. At
+//! each communication point the tether takes the steady shape of the continuous towed cable
+//! under the current inputs ([`crate::physics::towed_cable`]): gravity, drag in the wind
+//! relative to the airship, and the airship's acceleration as a uniform inertial load. Its
+//! only state is the deployed length, which the winch changes; `tether.segments` plays no
+//! part, so its cost does not depend on it.
+//!
+//! Reported body velocity: the velocity of the steady shape's end under the current motion,
+//! v_0 - L' e_top. The shape is integrated from the body up, so paying out dL adds tether at
+//! the attachment and moves the body by -e_top dL (e_top the unit tangent at the attachment,
+//! pointing up the tether); the other inputs are taken as they are at the instant (their rates
+//! enter through the output derivatives).
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::TetherModel;
+use super::io::{InputRates, Inputs, Motion, OutputRates, Outputs, attachment, embed, lift};
+use crate::bytes::{ByteReader, ByteWriter};
+use crate::error::ModelError;
+use crate::integrator::Stats;
+use crate::params::Parameters;
+use crate::payout::Winch;
+use crate::physics::chain::ChainProperties;
+use crate::physics::towed_cable::{self, SteadyShape};
+
+/// The quasi-static tether: the deployed length and the last shape solved.
+#[derive(Clone, Debug)]
+pub struct QuasiStatic {
+    props: ChainProperties,
+    planar: bool,
+    /// Deployed length, m.
+    length: f64,
+    /// Shape solves so far (reported as evaluations).
+    solves: u64,
+    /// Points of the last shape (attachment first), m.
+    points: Vec<Vector3<f64>>,
+}
+
+/// The steady shape in 3-D terms, whatever the dimension of the model.
+struct Shape {
+    body: Vector3<f64>,
+    top_force: Vector3<f64>,
+    min_tension: f64,
+    max_tension: f64,
+    points: Vec<Vector3<f64>>,
+}
+
+impl<const D: usize> From<SteadyShape<D>> for Shape {
+    fn from(s: SteadyShape<D>) -> Self {
+        Shape {
+            body: lift(&s.body),
+            top_force: lift(&s.top_force),
+            min_tension: s.min_tension,
+            max_tension: s.max_tension,
+            points: s.points.iter().map(lift).collect(),
+        }
+    }
+}
+
+impl QuasiStatic {
+    fn new(params: &Parameters, length: f64) -> Self {
+        QuasiStatic {
+            props: params.chain_properties(),
+            planar: params.planar,
+            length,
+            solves: 0,
+            points: Vec::new(),
+        }
+    }
+
+    /// The steady shape for these inputs and deployed length (m).
+    fn shape(&mut self, inputs: &Inputs, length: f64) -> Result<Shape, String> {
+        self.solves += 1;
+        let shape: Shape = if self.planar {
+            towed_cable::solve::<2>(
+                &self.props,
+                length,
+                &attachment(inputs),
+                &embed(&inputs.wind),
+            )
+            .map_err(|e| e.to_string())?
+            .into()
+        } else {
+            towed_cable::solve::<3>(
+                &self.props,
+                length,
+                &attachment(inputs),
+                &embed(&inputs.wind),
+            )
+            .map_err(|e| e.to_string())?
+            .into()
+        };
+        Ok(shape)
+    }
+
+    /// The outputs of a shape at the winch rate `rate` (m/s).
+    fn outputs_of(&self, shape: &Shape, inputs: &Inputs, rate: f64) -> Outputs {
+        let e_top = -shape.top_force / shape.top_force.norm().max(f64::MIN_POSITIVE);
+        let mut velocity = inputs.velocity - e_top * rate;
+        if self.planar {
+            velocity.y = 0.0;
+        }
+        Outputs {
+            body_position: shape.body,
+            body_velocity: velocity,
+            top_force: shape.top_force,
+            top_tension: shape.top_force.norm(),
+            length: self.length,
+            min_tension: shape.min_tension,
+            max_tension: shape.max_tension,
+            slack_segments: 0,
+        }
+    }
+
+    /// The outputs at `inputs` moved `tau` seconds along `motion`, or NaN where no steady
+    /// shape exists (no load holds the tether straight: the airship falls freely in still air).
+    fn sample(&mut self, inputs: &Inputs, motion: &Motion<3>, tau: f64, rate: f64) -> Outputs {
+        let att = motion.attachment(tau);
+        let moved = Inputs {
+            position: att.position,
+            velocity: att.velocity,
+            acceleration: att.acceleration,
+            wind: motion.wind(tau),
+            winch_rate: inputs.winch_rate,
+        };
+        let length = self.length + rate * tau;
+        match self.shape(&moved, length) {
+            Ok(s) => {
+                let mut o = self.outputs_of(&s, &moved, rate);
+                o.length = length;
+                o
+            }
+            Err(_) => nan_outputs(length),
+        }
+    }
+}
+
+fn nan_outputs(length: f64) -> Outputs {
+    let nan = Vector3::repeat(f64::NAN);
+    Outputs {
+        body_position: nan,
+        body_velocity: nan,
+        top_force: nan,
+        top_tension: f64::NAN,
+        length,
+        min_tension: f64::NAN,
+        max_tension: f64::NAN,
+        slack_segments: 0,
+    }
+}
+
+/// The quasi-static level under the initial inputs (refused where no steady shape exists).
+pub fn build(params: &Parameters, inputs: &Inputs) -> Result<Box<dyn TetherModel>, ModelError> {
+    let mut q = QuasiStatic::new(params, params.length);
+    let shape = q
+        .shape(inputs, params.length)
+        .map_err(ModelError::Initialization)?;
+    q.points = shape.points;
+    Ok(Box::new(q))
+}
+
+/// Reads the quasi-static level back from a serialized state.
+pub fn decode(params: &Parameters, r: &mut ByteReader) -> Result<Box<dyn TetherModel>, String> {
+    let length = r.f64()?;
+    if !(length.is_finite() && length > 0.0) {
+        return Err("deployed length must be positive and finite".into());
+    }
+    let mut q = QuasiStatic::new(params, length);
+    q.solves = r.u64()?;
+    Ok(Box::new(q))
+}
+
+impl TetherModel for QuasiStatic {
+    fn outputs(&mut self, inputs: &Inputs, winch: &Winch) -> Outputs {
+        let rate = winch.effective_rate(inputs.winch_rate, self.length);
+        match self.shape(inputs, self.length) {
+            Ok(s) => {
+                let o = self.outputs_of(&s, inputs, rate);
+                self.points = s.points;
+                o
+            }
+            Err(_) => nan_outputs(self.length),
+        }
+    }
+
+    /// Central differences along the inputs' motion over +-1e-6 s (two shape solves).
+    fn output_rates(&mut self, inputs: &Inputs, rates: &InputRates, winch: &Winch) -> OutputRates {
+        const DT: f64 = 1e-6;
+        let motion = Motion::<3>::new(inputs, rates);
+        let rate = winch.effective_rate(inputs.winch_rate, self.length);
+        let plus = self.sample(inputs, &motion, DT, rate);
+        let minus = self.sample(inputs, &motion, -DT, rate);
+        let d = |a: f64, b: f64| (a - b) / (2.0 * DT);
+        OutputRates {
+            body_velocity: (plus.body_position - minus.body_position) / (2.0 * DT),
+            body_acceleration: (plus.body_velocity - minus.body_velocity) / (2.0 * DT),
+            top_force: (plus.top_force - minus.top_force) / (2.0 * DT),
+            top_tension: d(plus.top_tension, minus.top_tension),
+            length: rate,
+            min_tension: d(plus.min_tension, minus.min_tension),
+            max_tension: d(plus.max_tension, minus.max_tension),
+        }
+    }
+
+    /// Central differences in each acceleration component (+-1e-6 m/s^2).
+    fn top_force_by_acceleration(&mut self, inputs: &Inputs, _winch: &Winch) -> Matrix3<f64> {
+        const DA: f64 = 1e-6;
+        let mut jac = Matrix3::zeros();
+        for k in 0..3 {
+            if self.planar && k == 1 {
+                continue;
+            }
+            let force = |q: &mut Self, sign: f64| {
+                let mut i = *inputs;
+                i.acceleration[k] += sign * DA;
+                q.shape(&i, q.length)
+                    .map_or(Vector3::repeat(f64::NAN), |s| s.top_force)
+            };
+            let col = (force(self, 1.0) - force(self, -1.0)) / (2.0 * DA);
+            jac.set_column(k, &col);
+        }
+        jac
+    }
+
+    /// Advances the deployed length; the shape follows the inputs at the new time (solved
+    /// there, so a step the shape cannot follow fails with the length and time kept).
+    fn step(
+        &mut self,
+        t: f64,
+        h: f64,
+        inputs: &Inputs,
+        rates: &InputRates,
+        _tol: f64,
+        winch: &mut Winch,
+    ) -> Result<(), ModelError> {
+        let rate = winch.effective_rate(inputs.winch_rate, self.length);
+        if rate != 0.0 {
+            winch.at_limit = false;
+        }
+        let mut length = self.length + rate * h;
+        let limit = if rate < 0.0 {
+            winch.min_length
+        } else {
+            winch.max_length
+        };
+        let reached = (rate < 0.0 && length <= limit) || (rate > 0.0 && length >= limit);
+        if reached {
+            length = limit;
+        }
+        if (reached || (rate == 0.0 && inputs.winch_rate != 0.0)) && !winch.at_limit {
+            winch.at_limit = true;
+            winch.notices.push(format!(
+                "winch stopped: the deployed length reached {length} m (winch.min_length = {} m, \
+                 winch.max_length = {} m); the winch rate is ignored while it would go further",
+                winch.min_length, winch.max_length
+            ));
+        }
+        let motion = Motion::<3>::new(inputs, rates);
+        let att = motion.attachment(h);
+        let at_end = Inputs {
+            position: att.position,
+            velocity: att.velocity,
+            acceleration: att.acceleration,
+            wind: motion.wind(h),
+            winch_rate: inputs.winch_rate,
+        };
+        let shape = self
+            .shape(&at_end, length)
+            .map_err(|reason| ModelError::StepFailed { time: t, reason })?;
+        self.length = length;
+        self.points = shape.points;
+        Ok(())
+    }
+
+    fn set_tunables(&mut self, params: &Parameters) {
+        self.props = params.chain_properties();
+    }
+
+    fn set_budget(&mut self, _budget: u64) {}
+
+    fn stats(&self) -> Stats {
+        Stats {
+            evaluations: self.solves,
+            accepted: 0,
+            rejected: 0,
+        }
+    }
+
+    fn length_error(&self) -> f64 {
+        0.0
+    }
+
+    /// The last shape's points at s / L = 0.1, ..., 1 from the attachment (the body last).
+    fn node_positions(&self) -> Vec<Vector3<f64>> {
+        self.points.iter().skip(1).copied().collect()
+    }
+
+    /// No dynamics: the level tracks no energy (0).
+    fn energy(&self) -> f64 {
+        0.0
+    }
+
+    fn encode(&self, w: &mut ByteWriter) {
+        w.f64(self.length);
+        w.u64(self.solves);
+    }
+
+    fn clone_box(&self) -> Box<dyn TetherModel> {
+        Box::new(self.clone())
+    }
+}

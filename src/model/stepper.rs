@@ -1,0 +1,179 @@
+//! The integrators of a dynamic tether level and the rule that picks one per communication
+//! step (`solver.method`): the one driver every dynamic level shares.
+
+use crate::bytes::{ByteReader, ByteWriter};
+use crate::integrator::{Dopri5, IntegrationError, Linearized, Rosenbrock, Stats, rosenbrock};
+use crate::params::{Parameters, SolverMethod};
+
+/// The integrators of an engine and the rule that picks one (`solver.method`).
+#[derive(Clone, Debug)]
+pub struct Stepper {
+    method: SolverMethod,
+    explicit: Dopri5,
+    implicit: Rosenbrock,
+    /// Evaluations made to choose (Auto).
+    choosing: u64,
+    /// The integrator Auto used last (its step memory decides the next choice).
+    last_explicit: Option<bool>,
+    f0: Vec<f64>,
+}
+
+/// From this `solver.tolerance` up the implicit integrator uses ROS2 (two stages, order 2),
+/// below it ROS34PW2 (four stages, order 3). On the paper's hover (100 segments, 0.1 s steps)
+/// ROS2 takes one step per communication step up to here (2 evaluations, body within 1.2 mm of
+/// the converged solution) where ROS34PW2 takes one of 4 evaluations; at 1e-6 ROS2 needs 57
+/// evaluations per simulated second to ROS34PW2's 40, and at 1e-7 147 to 43.
+pub const ROS2_FROM_TOLERANCE: f64 = 1e-5;
+
+impl Stepper {
+    /// The integrators for a method and tolerance, with empty step memories.
+    pub fn new(method: SolverMethod, tolerance: f64) -> Self {
+        let scheme = if tolerance >= ROS2_FROM_TOLERANCE {
+            &rosenbrock::ROS2
+        } else {
+            &rosenbrock::ROS34PW2
+        };
+        Stepper {
+            method,
+            explicit: Dopri5::new(),
+            implicit: Rosenbrock::with(scheme),
+            choosing: 0,
+            last_explicit: None,
+            f0: Vec::new(),
+        }
+    }
+
+    /// Integrates `y` from `t0` to `t1` (s) with the integrator `solver.method` selects.
+    pub fn integrate<S: Linearized>(
+        &mut self,
+        sys: &mut S,
+        t0: f64,
+        t1: f64,
+        y: &mut [f64],
+        tol: f64,
+    ) -> Result<(), IntegrationError> {
+        match self.method {
+            SolverMethod::Explicit => self.explicit.integrate(sys, t0, t1, y, tol),
+            SolverMethod::Implicit => self.implicit.integrate(sys, t0, t1, y, tol),
+            SolverMethod::Auto => {
+                if t1 <= t0 {
+                    return Ok(());
+                }
+                // The choice depends on the state and the step-size memories alone (so a
+                // restored state replays it).
+                self.f0.resize(y.len(), 0.0);
+                sys.rhs(t0, y, &mut self.f0);
+                self.choosing += 1;
+                let explicit = self.explicit_is_cheaper(sys.max_step(), t1 - t0);
+                self.last_explicit = Some(explicit);
+                if explicit {
+                    self.explicit
+                        .integrate_from(sys, t0, t1, y, tol, Some(&self.f0))
+                } else {
+                    self.implicit
+                        .integrate_from(sys, t0, t1, y, tol, Some(&self.f0))
+                }
+            }
+        }
+    }
+
+    /// Whether the explicit integrator is the better one for a step of `span` (s) when its
+    /// stability bound is `cap` (s): when the bound allows the whole step, or when the
+    /// integrator used last asks for a step within the bound (the tolerance, not the fast
+    /// modes, limits the step: there the explicit integrator's higher order wins; for the
+    /// explicit one this is the step its error control asked for before the bound clipped
+    /// it). Otherwise the fast modes would limit it and the implicit one is used.
+    fn explicit_is_cheaper(&self, cap: f64, span: f64) -> bool {
+        let within = |h: f64| h > 0.0 && h <= cap;
+        cap >= span
+            || match self.last_explicit {
+                Some(true) => within(self.explicit.accuracy_step),
+                Some(false) => within(self.implicit.next_step),
+                None => false,
+            }
+    }
+
+    /// Work done by both integrators.
+    pub fn stats(&self) -> Stats {
+        let (a, b) = (self.explicit.stats, self.implicit.stats);
+        Stats {
+            evaluations: a.evaluations + b.evaluations + self.choosing,
+            accepted: a.accepted + b.accepted,
+            rejected: a.rejected + b.rejected,
+        }
+    }
+
+    /// Appends the step memories and counters to a serialized state.
+    pub fn encode(&self, w: &mut ByteWriter) {
+        for (next, last, s) in [
+            (
+                self.explicit.next_step,
+                self.explicit.last_error,
+                self.explicit.stats,
+            ),
+            (
+                self.implicit.next_step,
+                self.implicit.last_error,
+                self.implicit.stats,
+            ),
+        ] {
+            w.f64(next);
+            w.f64(last);
+            for c in [s.evaluations, s.accepted, s.rejected] {
+                w.u64(c);
+            }
+        }
+        w.u64(self.choosing);
+        w.f64(self.explicit.accuracy_step);
+        w.u64(match self.last_explicit {
+            None => 0,
+            Some(false) => 1,
+            Some(true) => 2,
+        });
+    }
+
+    /// Reads step memories and counters back.
+    pub fn decode(params: &Parameters, r: &mut ByteReader) -> Result<Self, String> {
+        let mut st = Stepper::new(params.method, params.tolerance);
+        let read = |r: &mut ByteReader| -> Result<(f64, f64, Stats), String> {
+            let (next, last) = (r.f64()?, r.f64()?);
+            if !(next.is_finite() && next >= 0.0 && last.is_finite() && last > 0.0) {
+                return Err("step-size memory out of range".into());
+            }
+            let stats = Stats {
+                evaluations: r.u64()?,
+                accepted: r.u64()?,
+                rejected: r.u64()?,
+            };
+            Ok((next, last, stats))
+        };
+        (
+            st.explicit.next_step,
+            st.explicit.last_error,
+            st.explicit.stats,
+        ) = read(r)?;
+        (
+            st.implicit.next_step,
+            st.implicit.last_error,
+            st.implicit.stats,
+        ) = read(r)?;
+        st.choosing = r.u64()?;
+        st.explicit.accuracy_step = r.f64()?;
+        if !(st.explicit.accuracy_step.is_finite() && st.explicit.accuracy_step >= 0.0) {
+            return Err("step-size memory out of range".into());
+        }
+        st.last_explicit = match r.u64()? {
+            0 => None,
+            1 => Some(false),
+            2 => Some(true),
+            x => return Err(format!("integrator choice {x} is not one")),
+        };
+        Ok(st)
+    }
+
+    /// Sets the step budget of both integrators.
+    pub fn set_budget(&mut self, budget: u64) {
+        self.explicit.budget = budget;
+        self.implicit.budget = budget;
+    }
+}
