@@ -177,21 +177,18 @@ impl<const D: usize> Anchor<D> {
     ///
     /// A rigid level always moves the whole chain by the position mismatch (its velocity
     /// mismatch is taken up by the projection, an impulse), so a jump of any size keeps the
-    /// chain's shape. A compliant level moves the chain (positions and velocities) only by a
-    /// mismatch that the change of the inputs explains: a master sampling a smooth path where
-    /// the FMU extrapolated at constant acceleration over the last step of length h differs
-    /// from it by about j h^3 / 6 in position and j h^2 / 2 in velocity, while its
-    /// acceleration input changed by about j h. So a mismatch with |dv| <= |da| h and
+    /// chain's shape. A compliant level moves the chain's positions only by a mismatch that
+    /// the change of the inputs explains: a master sampling a smooth path where the FMU
+    /// extrapolated at constant acceleration over the last step of length h differs from it by
+    /// about j h^3 / 6 in position and j h^2 / 2 in velocity, while its acceleration input
+    /// changed by about j h. So a position mismatch with |dv| <= |da| h and
     /// |dp| <= (|da| h + |dv|) h (plus a round-off floor) is the FMU's own extrapolation error
-    /// and is absorbed; a larger one is a real jump of the attachment and acts on the first
-    /// segment (a stretch, or a velocity step through its damping).
-    fn follow<C: NodeModel<D>>(
-        &self,
-        chain: &C,
-        att: &Attachment<D>,
-        pos: &mut [f64],
-        vel: &mut [f64],
-    ) {
+    /// and is absorbed (a stiff first segment would turn it into a spike of EA |dp| / l0); a
+    /// larger one is a real jump of the attachment and stretches the first segment. A velocity
+    /// mismatch is never absorbed: it acts through the first segment as the physical
+    /// attachment's would (its damping BA |dv| / l0; in the rigid limit the rigid level's
+    /// impulse), and moving every node's velocity instead would shift the body's momentum.
+    fn follow<C: NodeModel<D>>(&self, chain: &C, att: &Attachment<D>, pos: &mut [f64]) {
         let dp = att.position - self.position;
         if C::RIGID {
             translate(pos, &dp);
@@ -206,7 +203,6 @@ impl<const D: usize> Anchor<D> {
             dv.norm() <= da * h + floor_v && dp.norm() <= (da * h + dv.norm()) * h + floor_p;
         if smooth {
             translate(pos, &dp);
-            translate(vel, &dv);
         }
     }
 
@@ -385,7 +381,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         let wind = embed::<D>(&inputs.wind);
         self.scratch.copy_from_slice(&self.y);
         let (pos, vel) = self.scratch.split_at_mut(m);
-        self.anchor.follow(&self.chain, &att, pos, vel);
+        self.anchor.follow(&self.chain, &att, pos);
         self.chain.project(&att, pos, vel);
         self.chain.evaluate(&att, &wind, pos, vel, &mut self.acc);
         let top = lift(&self.chain.top_force(&att));
@@ -418,7 +414,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         self.scratch.copy_from_slice(&self.y);
         {
             let (pos, vel) = self.scratch.split_at_mut(m);
-            self.anchor.follow(&self.chain, &att, pos, vel);
+            self.anchor.follow(&self.chain, &att, pos);
             self.chain.project(&att, pos, vel);
             self.chain
                 .evaluate(&att, &motion.wind(0.0), pos, vel, &mut self.acc);
@@ -494,7 +490,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
     fn project(&mut self, att: &Attachment<D>) {
         let m = D * self.chain.links();
         let (pos, vel) = self.y.split_at_mut(m);
-        self.anchor.follow(&self.chain, att, pos, vel);
+        self.anchor.follow(&self.chain, att, pos);
         self.anchor = Anchor::at(att, self.anchor.span);
         self.chain.project(att, pos, vel);
     }

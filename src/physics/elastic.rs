@@ -527,14 +527,16 @@ impl<const D: usize> ElasticChain<D> {
     }
 
     /// Power dissipated in the segments' dampers at the last evaluation, W: the work rate of
-    /// T - EA max(eps, 0) on the strain rate (>= 0: the damper never pushes).
+    /// T - EA max(eps, 0) on the strain rate (>= 0, since the damper never pushes: where
+    /// EA eps + BA eps' < 0 on a taut segment the tension is clipped to 0 and the elastic
+    /// energy it releases, -EA eps eps' l0, is lost).
     pub fn damping_power(&self, att: &Attachment<D>, vel: &[f64]) -> f64 {
         let mut v0 = att.velocity;
         let mut sum = 0.0;
         for k in 0..self.links() {
             let v = node::<D>(vel, k);
-            if self.ws.tension[k] > 0.0 {
-                let l0 = self.lengths[k];
+            let l0 = self.lengths[k];
+            if self.ws.len[k] > l0 {
                 let rate = if k == 0 { self.top_rate } else { 0.0 };
                 let (l, e) = (self.ws.len[k], self.ws.e[k]);
                 let strain_rate = (e.dot(&(v - v0)) - l * rate / l0) / l0;

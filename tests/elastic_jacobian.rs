@@ -1,0 +1,632 @@
+//! The elastic tether's linearization for implicit steps (`ElasticChain::linearize`, `factor`,
+//! `solve_linear`) against central differences of `ElasticChain::evaluate`.
+//!
+//! The solve replaces b by x = (I - beta J)^-1 b for the Jacobian J of y' = (v, a(r, v)). J is
+//! recovered column by column: X = (I - beta J)^-1 from the solves of all unit vectors, then
+//! J = (I - X^-1) / beta, and compared with finite differences:
+//!
+//! - in vacuum J must be the whole Jacobian (springs, dampers, the tension-only switch, the
+//!   payout's strain-rate term and thrust), planar and spatial, taut, partly slack, paid out,
+//!   with and without damping;
+//! - with drag its velocity columns must be whole (dampers and drag), and its position columns
+//!   those of the springs alone (it leaves out the drag's turning with the segments);
+//! - the block elimination must solve (I - beta J) x = b at a stiff step (beta^2 EA / (m l0)
+//!   in the thousands), checked against the finite-difference J;
+//! - on the paper's tether `factor` must succeed and `solve_linear` stay finite from
+//!   beta = 1e-6 s to 10 s, and `factor` must report a singular pivot instead of panicking.
+//!
+//! Run with `cargo test --release --test elastic_jacobian -- --nocapture` to see the measured
+//! errors.
+
+use nalgebra::{DMatrix, DVector};
+use tether::params::Parameters;
+use tether::physics::atmosphere::Atmosphere;
+use tether::physics::chain::{Attachment, ChainProperties, Vector, up};
+use tether::physics::elastic::{ElasticChain, Elasticity};
+
+/// Unstretched segment length, m.
+const L0: f64 = 5.5;
+/// Tether mass per unit length, kg/m.
+const MU: f64 = 0.0054545;
+/// Axial stiffness, N.
+const EA: f64 = 6e5;
+/// Axial damping, N s.
+const BA: f64 = 3000.0;
+/// Segments of the finite-difference tests.
+const N: usize = 6;
+
+// ---------------------------------------------------------------------------------------------
+// Helpers
+// ---------------------------------------------------------------------------------------------
+
+/// Xorshift64*: a tiny deterministic generator, so every run checks the same states.
+struct XorShift(u64);
+
+impl XorShift {
+    fn next_u64(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    /// Uniform in [lo, hi).
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        let u = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        lo + (hi - lo) * u
+    }
+    fn vector<const D: usize>(&mut self, scale: f64) -> Vector<D> {
+        Vector::<D>::from_fn(|_, _| self.range(-scale, scale))
+    }
+}
+
+/// The paper's tether and body (drag constants included), with the test's linear density and
+/// a constant density; without any air load unless `drag`.
+fn props(drag: bool) -> ChainProperties {
+    let mut p = Parameters::default().chain_properties();
+    p.linear_density = MU;
+    p.body_mass = 18.0;
+    p.atmosphere = Atmosphere::Constant(1.2);
+    if drag {
+        p.cd_normal = 1.2;
+        p.cd_tangential = 0.01;
+        p.body_cd_area = 0.05;
+    } else {
+        p.cd_normal = 0.0;
+        p.cd_tangential = 0.0;
+        p.body_cd_area = 0.0;
+    }
+    p
+}
+
+/// How a segment of the test state is set.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Seg {
+    /// Stretched by 3e-3..6e-3 strain, stretching or shortening at up to 0.5 m/s.
+    Taut,
+    /// Compressed by 1 % to 5 %: no tension.
+    Slack,
+    /// Stretched by 1e-3 but shortening at 2 m/s: with damping the spring-damper would push,
+    /// so it carries no tension either (with BA = 0 it is simply taut).
+    Retracting,
+}
+
+const TAUT: [Seg; N] = [Seg::Taut; N];
+const MIXED: [Seg; N] = [
+    Seg::Taut,
+    Seg::Slack,
+    Seg::Taut,
+    Seg::Retracting,
+    Seg::Slack,
+    Seg::Taut,
+];
+/// Slack at the top, where the payout acts.
+const SLACK_TOP: [Seg; N] = [
+    Seg::Slack,
+    Seg::Taut,
+    Seg::Taut,
+    Seg::Slack,
+    Seg::Taut,
+    Seg::Taut,
+];
+
+/// A test configuration: the chain with its attachment, wind and state y = (r, v).
+struct Case<const D: usize> {
+    chain: ElasticChain<D>,
+    att: Attachment<D>,
+    wind: Vector<D>,
+    y: Vec<f64>,
+}
+
+/// A slanted tether with random transverse perturbations of each segment and random node
+/// velocities, its segments set as `segs` says, damping `ba`, paid out at `rate` (m/s).
+fn case<const D: usize>(seed: u64, segs: &[Seg], drag: bool, ba: f64, rate: f64) -> Case<D> {
+    let n = segs.len();
+    let mut rng = XorShift(seed);
+    let mut chain = ElasticChain::<D>::new(
+        props(drag),
+        Elasticity {
+            stiffness: EA,
+            damping: ba,
+        },
+        vec![L0; n],
+    );
+    chain.set_top(L0, rate, 0.0);
+    let mut att = Attachment::<D>::at_rest(up::<D>() * 15.0);
+    att.velocity = rng.vector::<D>(0.5);
+    att.acceleration = rng.vector::<D>(0.3);
+    let mut wind = Vector::<D>::zeros();
+    wind[0] = 8.0;
+    wind[D - 1] = 1.0;
+    let mut slant = -up::<D>();
+    slant[0] = 0.4;
+    let mut y = vec![0.0; 2 * D * n];
+    let (mut r, mut v) = (att.position, att.velocity);
+    for (k, seg) in segs.iter().enumerate() {
+        let e = (slant + rng.vector::<D>(0.3)).normalize();
+        let mut w = rng.vector::<D>(0.5);
+        let strain = match seg {
+            Seg::Taut => rng.range(3e-3, 6e-3),
+            Seg::Slack => rng.range(-0.05, -0.01),
+            Seg::Retracting => {
+                w -= e * (e.dot(&w) + 2.0);
+                1e-3
+            }
+        };
+        r += e * (L0 * (1.0 + strain));
+        v += w;
+        y[D * k..D * k + D].copy_from_slice(r.as_slice());
+        y[D * n + D * k..D * n + D * k + D].copy_from_slice(v.as_slice());
+    }
+    let mut c = Case {
+        chain,
+        att,
+        wind,
+        y,
+    };
+    // The state must be what it was meant to be, clear of the tension switches.
+    let y = c.y.clone();
+    let _ = c.f(&y);
+    for (k, seg) in segs.iter().enumerate() {
+        let t = c.chain.tensions()[k];
+        let taut = *seg == Seg::Taut || (*seg == Seg::Retracting && ba == 0.0);
+        assert_eq!(t > 0.0, taut, "segment {k} ({seg:?}): tension {t}");
+        if taut {
+            assert!(t > 300.0, "segment {k} too close to slack: {t} N");
+        }
+    }
+    c
+}
+
+impl<const D: usize> Case<D> {
+    fn dim(&self) -> usize {
+        self.y.len()
+    }
+
+    /// y' = (v, a(r, v)).
+    fn f(&mut self, y: &[f64]) -> Vec<f64> {
+        let m = y.len() / 2;
+        let mut out = vec![0.0; 2 * m];
+        out[..m].copy_from_slice(&y[m..]);
+        let (pos, vel) = y.split_at(m);
+        self.chain
+            .evaluate(&self.att, &self.wind, pos, vel, &mut out[m..]);
+        out
+    }
+
+    /// Evaluates, linearizes and factors at the state for the step `beta` (s).
+    fn factor(&mut self, beta: f64) -> bool {
+        let y = self.y.clone();
+        let _ = self.f(&y);
+        let m = y.len() / 2;
+        self.chain
+            .linearize(&self.att, &self.wind, &y[..m], &y[m..]);
+        self.chain.factor(beta)
+    }
+
+    /// x = (I - beta J)^-1 b with the last factorization.
+    fn solve(&mut self, b: &[f64]) -> Vec<f64> {
+        let mut x = b.to_vec();
+        let m = x.len() / 2;
+        let (pos, vel) = x.split_at_mut(m);
+        self.chain.solve_linear(pos, vel);
+        x
+    }
+
+    /// J recovered from the solves of all unit vectors at the step `beta` (s).
+    fn recovered(&mut self, beta: f64) -> DMatrix<f64> {
+        assert!(self.factor(beta), "factor({beta}) failed");
+        let dim = self.dim();
+        let mut x = DMatrix::<f64>::zeros(dim, dim);
+        for j in 0..dim {
+            let mut b = vec![0.0; dim];
+            b[j] = 1.0;
+            x.set_column(j, &DVector::from_vec(self.solve(&b)));
+        }
+        let w = x.try_inverse().expect("(I - beta J)^-1 invertible");
+        (DMatrix::<f64>::identity(dim, dim) - w) / beta
+    }
+
+    /// J by central differences of `evaluate`, with steps of 1e-7 of the segment length
+    /// (positions) and of 10 m/s (velocities); the steps actually taken (after rounding of
+    /// y +- h) are the ones divided by.
+    fn finite_difference(&mut self) -> DMatrix<f64> {
+        self.fd_steps(1e-6 * L0, 1e-3)
+    }
+
+    fn fd_steps(&mut self, hr: f64, hv: f64) -> DMatrix<f64> {
+        let dim = self.dim();
+        let m = dim / 2;
+        let mut j_fd = DMatrix::<f64>::zeros(dim, dim);
+        let y = self.y.clone();
+        for j in 0..dim {
+            let h = if j < m { hr } else { hv };
+            let (mut yp, mut ym) = (y.clone(), y.clone());
+            yp[j] += h;
+            ym[j] -= h;
+            let step = yp[j] - ym[j];
+            let (fp, fm) = (self.f(&yp), self.f(&ym));
+            for i in 0..dim {
+                j_fd[(i, j)] = (fp[i] - fm[i]) / step;
+            }
+        }
+        j_fd
+    }
+}
+
+/// Largest difference over the given columns, each relative to its own largest entry in `b`.
+fn worst(a: &DMatrix<f64>, b: &DMatrix<f64>, cols: std::ops::Range<usize>) -> f64 {
+    cols.map(|j| (a.column(j) - b.column(j)).amax() / b.column(j).amax())
+        .fold(0.0, f64::max)
+}
+
+/// A random vector of `dim` entries in [-1, 1).
+fn random(rng: &mut XorShift, dim: usize) -> Vec<f64> {
+    (0..dim).map(|_| rng.range(-1.0, 1.0)).collect()
+}
+
+/// The step at which J is recovered, s: small against the axial period (2 pi / 3e3 s), so that
+/// (I - beta J) stays well conditioned and J = (I - X^-1) / beta loses little.
+const BETA: f64 = 1e-4;
+
+// ---------------------------------------------------------------------------------------------
+// 1. Vacuum: J is the whole Jacobian
+// ---------------------------------------------------------------------------------------------
+
+/// The largest column error of the recovered J against central differences, in vacuum.
+fn vacuum_error<const D: usize>(seed: u64, segs: &[Seg], ba: f64, rate: f64) -> f64 {
+    let mut c = case::<D>(seed, segs, false, ba, rate);
+    let j = c.recovered(BETA);
+    let j_fd = c.finite_difference();
+    worst(&j, &j_fd, 0..c.dim())
+}
+
+/// In vacuum the only loads are gravity, the springs, the dampers and the payout: the
+/// acceleration is a(r, v) = M^-1 (F_g + K-part + C-part + thrust) with every term written out in
+/// the linearization (G = e dT/dd + T P / l, H = BA e e^T / l0, zero on a slack segment, and
+/// the thrust's damping mu l0' / 2 on node 1). Nothing is left out but the thrust's turning
+/// with segment 1, (mu l0'^2 / 2) P / l, which is 1e-8 of the axial stiffness here: J must
+/// match central differences to their own accuracy, ~1e-9 of each column.
+#[test]
+fn vacuum_jacobian_is_exact() {
+    let cases: [(&str, f64); 12] = [
+        ("planar, taut", vacuum_error::<2>(1, &TAUT, BA, 0.0)),
+        ("spatial, taut", vacuum_error::<3>(2, &TAUT, BA, 0.0)),
+        (
+            "planar, taut, BA = 0",
+            vacuum_error::<2>(3, &TAUT, 0.0, 0.0),
+        ),
+        (
+            "spatial, taut, BA = 0",
+            vacuum_error::<3>(4, &TAUT, 0.0, 0.0),
+        ),
+        ("planar, slack", vacuum_error::<2>(5, &MIXED, BA, 0.0)),
+        ("spatial, slack", vacuum_error::<3>(6, &MIXED, BA, 0.0)),
+        (
+            "spatial, slack, BA = 0",
+            vacuum_error::<3>(7, &MIXED, 0.0, 0.0),
+        ),
+        ("planar, payout", vacuum_error::<2>(8, &TAUT, BA, 0.8)),
+        ("spatial, payout", vacuum_error::<3>(9, &TAUT, BA, 0.8)),
+        (
+            "spatial, payout, BA = 0",
+            vacuum_error::<3>(10, &TAUT, 0.0, 0.8),
+        ),
+        (
+            "spatial, payout, slack",
+            vacuum_error::<3>(11, &MIXED, BA, 0.8),
+        ),
+        (
+            "planar, payout, slack top",
+            vacuum_error::<2>(12, &SLACK_TOP, BA, 0.8),
+        ),
+    ];
+    for (label, e) in cases {
+        println!("vacuum J vs finite differences, {label}: {e:.2e}");
+    }
+    for (label, e) in cases {
+        assert!(e < 1e-6, "{label}: {e:e}");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 2. Drag: velocity columns whole, position columns the springs'
+// ---------------------------------------------------------------------------------------------
+
+/// (velocity-column error against the differences with drag, position-column error against
+/// the differences without drag, position-column difference from those with drag).
+fn drag_errors<const D: usize>(seed: u64, segs: &[Seg], ba: f64, rate: f64) -> (f64, f64, f64) {
+    let mut c = case::<D>(seed, segs, true, ba, rate);
+    let j = c.recovered(BETA);
+    let j_drag = c.finite_difference();
+    let mut springs = case::<D>(seed, segs, false, ba, rate);
+    assert_eq!(springs.y, c.y);
+    let j_springs = springs.finite_difference();
+    let m = c.dim() / 2;
+    (
+        worst(&j, &j_drag, m..2 * m),
+        worst(&j, &j_springs, 0..m),
+        worst(&j, &j_drag, 0..m),
+    )
+}
+
+/// With drag (constant density, wind (8, 0, 1) m/s) the velocity columns of J hold the
+/// dampers, the segment drag (a quarter of each segment's drag derivative on each of its end
+/// nodes, off the diagonal too) and the body drag, all exact. The position columns leave out
+/// the drag's dependence on the segment directions and lengths, so they are compared with the
+/// differences of the springs alone (the same state without drag). Run at BA = 0 too, where
+/// the drag is all there is in the velocity columns.
+#[test]
+fn drag_velocity_columns_and_spring_position_columns_are_exact() {
+    let cases: [(&str, (f64, f64, f64)); 6] = [
+        ("planar, taut", drag_errors::<2>(21, &TAUT, BA, 0.0)),
+        ("spatial, taut", drag_errors::<3>(22, &TAUT, BA, 0.0)),
+        (
+            "spatial, taut, BA = 0",
+            drag_errors::<3>(23, &TAUT, 0.0, 0.0),
+        ),
+        (
+            "planar, slack, BA = 0",
+            drag_errors::<2>(24, &MIXED, 0.0, 0.0),
+        ),
+        ("spatial, slack", drag_errors::<3>(25, &MIXED, BA, 0.0)),
+        ("spatial, payout", drag_errors::<3>(26, &TAUT, BA, 0.8)),
+    ];
+    for (label, (ev, ep, ed)) in cases {
+        println!(
+            "drag, {label}: velocity columns {ev:.2e}, position columns vs springs {ep:.2e} \
+             (vs springs and drag {ed:.2e})"
+        );
+    }
+    for (label, (ev, ep, _)) in cases {
+        assert!(ev < 1e-6 && ep < 1e-6, "{label}: {ev:e} {ep:e}");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. The block elimination at a stiff step
+// ---------------------------------------------------------------------------------------------
+
+/// (I - beta J_fd) x - b relative to b, for x from the chain's solve of random b's.
+fn stiff_residual<const D: usize>(seed: u64, segs: &[Seg], ba: f64, rate: f64) -> f64 {
+    let beta = 0.1;
+    let mut c = case::<D>(seed, segs, false, ba, rate);
+    let j_fd = c.finite_difference();
+    assert!(c.factor(beta), "factor({beta}) failed");
+    let dim = c.dim();
+    let w = DMatrix::<f64>::identity(dim, dim) - j_fd * beta;
+    let mut rng = XorShift(seed.wrapping_mul(7919));
+    let mut err: f64 = 0.0;
+    for _ in 0..8 {
+        let b = DVector::from_vec(random(&mut rng, dim));
+        let x = DVector::from_vec(c.solve(b.as_slice()));
+        err = err.max((&w * x - &b).amax() / b.amax());
+    }
+    err
+}
+
+/// At beta = 0.1 s the axial term beta^2 EA / (m l0) of the eliminated system is ~7e4 times
+/// the mass: the elimination must still give x with (I - beta J) x = b, J by differences.
+#[test]
+fn stiff_solve_satisfies_the_system() {
+    let cases: [(&str, f64); 5] = [
+        ("planar, taut", stiff_residual::<2>(31, &TAUT, BA, 0.0)),
+        ("spatial, taut", stiff_residual::<3>(32, &TAUT, BA, 0.0)),
+        (
+            "spatial, taut, BA = 0",
+            stiff_residual::<3>(33, &TAUT, 0.0, 0.0),
+        ),
+        ("spatial, slack", stiff_residual::<3>(34, &MIXED, BA, 0.0)),
+        (
+            "planar, payout, slack",
+            stiff_residual::<2>(35, &MIXED, BA, 0.8),
+        ),
+    ];
+    for (label, e) in cases {
+        println!("stiff solve residual, {label}: {e:.2e}");
+    }
+    for (label, e) in cases {
+        assert!(e < 1e-6, "{label}: {e:e}");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 4. Factorization on the paper's tether, and its failure
+// ---------------------------------------------------------------------------------------------
+
+/// The paper's default tether (100 segments of 5.5 m, EA 6e5 N, BA 3000 N s, ISA at 3000 m,
+/// drag) in a perturbed, moving, partly slack state.
+fn paper_case<const D: usize>(seed: u64) -> Case<D> {
+    let p = Parameters::default();
+    let n = p.segments as usize;
+    let l0 = p.length / n as f64;
+    let mut rng = XorShift(seed);
+    let chain = ElasticChain::<D>::new(
+        p.chain_properties(),
+        Elasticity {
+            stiffness: p.axial_stiffness,
+            damping: p.axial_damping,
+        },
+        vec![l0; n],
+    );
+    let mut att = Attachment::<D>::at_rest(up::<D>() * 3000.0);
+    att.velocity = rng.vector::<D>(1.0);
+    let mut wind = Vector::<D>::zeros();
+    wind[0] = 8.0;
+    wind[D - 1] = 1.0;
+    let mut slant = -up::<D>();
+    slant[0] = 0.3;
+    let mut y = vec![0.0; 2 * D * n];
+    let (mut r, mut v) = (att.position, att.velocity);
+    for k in 0..n {
+        let e = (slant + rng.vector::<D>(0.2)).normalize();
+        let strain = if k % 7 == 3 {
+            -0.02
+        } else {
+            rng.range(1e-4, 5e-3)
+        };
+        r += e * (l0 * (1.0 + strain));
+        v += rng.vector::<D>(0.3);
+        y[D * k..D * k + D].copy_from_slice(r.as_slice());
+        y[D * n + D * k..D * n + D * k + D].copy_from_slice(v.as_slice());
+    }
+    Case {
+        chain,
+        att,
+        wind,
+        y,
+    }
+}
+
+/// For beta from 1e-6 s to 10 s `factor` succeeds and the solves of random b are finite; at
+/// beta = 0 the solve is the identity.
+fn paper_factor_and_solve<const D: usize>(seed: u64) -> usize {
+    let mut c = paper_case::<D>(seed);
+    let dim = c.dim();
+    let mut rng = XorShift(seed + 1);
+    let mut checked = 0;
+    for decade in -6..=1 {
+        for mantissa in [1.0, 3.0] {
+            let beta = mantissa * 10f64.powi(decade);
+            if beta > 10.0 {
+                continue;
+            }
+            assert!(c.factor(beta), "D = {D}: factor({beta}) failed");
+            for _ in 0..3 {
+                let b = random(&mut rng, dim);
+                let x = c.solve(&b);
+                assert!(
+                    x.iter().all(|v| v.is_finite()),
+                    "D = {D}, beta {beta}: solution not finite"
+                );
+                let m = dim / 2;
+                // The position part is b_r + beta x_v.
+                for i in 0..m {
+                    let expected = b[i] + beta * x[m + i];
+                    assert!((x[i] - expected).abs() <= 1e-12 * (1.0 + expected.abs()));
+                }
+            }
+            checked += 1;
+        }
+    }
+    assert!(c.factor(0.0), "D = {D}: factor(0) failed");
+    let b = random(&mut rng, dim);
+    let x = c.solve(&b);
+    let e = x
+        .iter()
+        .zip(&b)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        e < 1e-14,
+        "D = {D}: beta = 0 solve is not the identity: {e:e}"
+    );
+    checked
+}
+
+#[test]
+fn paper_tether_factors_from_1e_6_to_10_seconds() {
+    let n2 = paper_factor_and_solve::<2>(41);
+    let n3 = paper_factor_and_solve::<3>(42);
+    println!("paper tether: factor and solve finite at {n2} (planar) and {n3} (spatial) steps");
+}
+
+/// A singular pivot is reported, not a panic: a massless node under a slack segment in vacuum
+/// has a zero pivot block at any beta, and a NaN beta gives non-finite pivots.
+#[test]
+fn factor_reports_singular_pivots() {
+    let mut p = props(false);
+    p.linear_density = 0.0;
+    p.body_mass = 0.0;
+    let mut chain = ElasticChain::<3>::new(
+        p,
+        Elasticity {
+            stiffness: EA,
+            damping: BA,
+        },
+        vec![L0],
+    );
+    let att = Attachment::<3>::at_rest(up::<3>() * 15.0);
+    let pos = [0.0, 0.0, 15.0 - 0.9 * L0];
+    let vel = [0.0; 3];
+    let mut acc = [0.0; 3];
+    chain.evaluate(&att, &Vector::<3>::zeros(), &pos, &vel, &mut acc);
+    chain.linearize(&att, &Vector::<3>::zeros(), &pos, &vel);
+    assert!(
+        !chain.factor(0.1),
+        "massless slack node: factor should fail"
+    );
+
+    let mut c = case::<3>(51, &TAUT, true, BA, 0.0);
+    assert!(!c.factor(f64::NAN), "NaN beta: factor should fail");
+    assert!(c.factor(0.1), "factor after a failure");
+}
+
+fn where_worst(a: &DMatrix<f64>, b: &DMatrix<f64>) {
+    let mut best = (0.0, 0, 0);
+    for j in 0..a.ncols() {
+        let s = b.column(j).amax();
+        for i in 0..a.nrows() {
+            let e = (a[(i, j)] - b[(i, j)]).abs() / s;
+            if e > best.0 {
+                best = (e, i, j);
+            }
+        }
+    }
+    let (e, i, j) = best;
+    println!(
+        "worst {e:.3e} at ({i},{j}): rec {} fd {} colmax {}",
+        a[(i, j)],
+        b[(i, j)],
+        b.column(j).amax()
+    );
+}
+
+#[test]
+fn diag() {
+    for (seed, segs, ba, rate) in [
+        (31u64, TAUT, BA, 0.0),
+        (33, TAUT, 0.0, 0.0),
+        (34, MIXED, BA, 0.0),
+    ] {
+        let beta = 0.1;
+        let mut c = case::<3>(seed, &segs, false, ba, rate);
+        let j_fd = c.finite_difference();
+        let dim = c.dim();
+        let m = dim / 2;
+        let w = DMatrix::<f64>::identity(dim, dim) - &j_fd * beta;
+        let mut rng = XorShift(seed);
+        let b = DVector::from_vec(random(&mut rng, dim));
+        let metrics = |x: &DVector<f64>| {
+            let r = &w * x - &b;
+            let wx = w.abs() * x.abs();
+            let cw = (0..dim)
+                .map(|i| r[i].abs() / (b[i].abs() + wx[i]))
+                .fold(0.0, f64::max);
+            let xd = w.clone().lu().solve(&b).unwrap();
+            (cw, (x - &xd).amax() / xd.amax())
+        };
+        // bug a: transpose the lower coupling block (node 2 row, node 1 col) of K
+        for bug in 0..4 {
+            let mut jb = j_fd.clone();
+            match bug {
+                0 => {}
+                1 => {
+                    let blk = jb.view((m + 6, 3), (3, 3)).transpose();
+                    jb.view_mut((m + 6, 3), (3, 3)).copy_from(&blk);
+                }
+                2 => {
+                    let blk = jb.view((m + 6, m + 3), (3, 3)) * 1.01;
+                    jb.view_mut((m + 6, m + 3), (3, 3)).copy_from(&blk);
+                }
+                _ => {
+                    let blk = jb.view((m + 6, 3), (3, 3)) * 1.0001;
+                    jb.view_mut((m + 6, 3), (3, 3)).copy_from(&blk);
+                }
+            }
+            let wb = DMatrix::<f64>::identity(dim, dim) - &jb * beta;
+            let xb = wb.lu().solve(&b).unwrap();
+            let (cw, fe) = metrics(&xb);
+            println!("seed {seed} bug {bug}: componentwise {cw:.2e} forward {fe:.2e}");
+        }
+    }
+}
