@@ -9,7 +9,12 @@
 //! v_0 - L' e_top. The shape is integrated from the body up, so paying out dL adds tether at
 //! the attachment and moves the body by -e_top dL (e_top the unit tangent at the attachment,
 //! pointing up the tether); the other inputs are taken as they are at the instant (their rates
-//! enter through the output derivatives).
+//! enter through the output derivatives). Exact in a uniform atmosphere; with ISA it leaves
+//! out the change of the shape with the body's altitude (about 1 % of L' on the paper's tow).
+//!
+//! Cost: one shape solve per communication point (when the outputs are read), integrated to
+//! `solver.tolerance` and started from the last body altitude; `fmi2DoStep` only advances the
+//! deployed length.
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -34,6 +39,10 @@ pub struct QuasiStatic {
     solves: u64,
     /// Points of the last shape (attachment first), m.
     points: Vec<Vector3<f64>>,
+    /// Relative accuracy of the shape integration (`solver.tolerance`).
+    tolerance: f64,
+    /// Body altitude of the last shape, m: the next solve's first guess.
+    z_body: Option<f64>,
 }
 
 /// The steady shape in 3-D terms, whatever the dimension of the model.
@@ -65,30 +74,27 @@ impl QuasiStatic {
             length,
             solves: 0,
             points: Vec::new(),
+            tolerance: params.tolerance,
+            z_body: None,
         }
     }
 
     /// The steady shape for these inputs and deployed length (m).
     fn shape(&mut self, inputs: &Inputs, length: f64) -> Result<Shape, String> {
         self.solves += 1;
+        let (p, tol, z) = (&self.props, self.tolerance, self.z_body);
         let shape: Shape = if self.planar {
-            towed_cable::solve::<2>(
-                &self.props,
-                length,
-                &attachment(inputs),
-                &embed(&inputs.wind),
-            )
-            .map_err(|e| e.to_string())?
-            .into()
+            let (att, wind) = (attachment::<2>(inputs), embed::<2>(&inputs.wind));
+            towed_cable::solve_from(p, length, &att, &wind, tol, z)
+                .map_err(|e| e.to_string())?
+                .0
+                .into()
         } else {
-            towed_cable::solve::<3>(
-                &self.props,
-                length,
-                &attachment(inputs),
-                &embed(&inputs.wind),
-            )
-            .map_err(|e| e.to_string())?
-            .into()
+            let (att, wind) = (attachment::<3>(inputs), embed::<3>(&inputs.wind));
+            towed_cable::solve_from(p, length, &att, &wind, tol, z)
+                .map_err(|e| e.to_string())?
+                .0
+                .into()
         };
         Ok(shape)
     }
@@ -155,6 +161,7 @@ pub fn build(params: &Parameters, inputs: &Inputs) -> Result<Box<dyn TetherModel
     let shape = q
         .shape(inputs, params.length)
         .map_err(ModelError::Initialization)?;
+    q.z_body = Some(shape.body.z);
     q.points = shape.points;
     Ok(Box::new(q))
 }
@@ -167,6 +174,8 @@ pub fn decode(params: &Parameters, r: &mut ByteReader) -> Result<Box<dyn TetherM
     }
     let mut q = QuasiStatic::new(params, length);
     q.solves = r.u64()?;
+    let z = r.f64()?;
+    q.z_body = z.is_finite().then_some(z);
     Ok(Box::new(q))
 }
 
@@ -176,6 +185,7 @@ impl TetherModel for QuasiStatic {
         match self.shape(inputs, self.length) {
             Ok(s) => {
                 let o = self.outputs_of(&s, inputs, rate);
+                self.z_body = Some(s.body.z);
                 self.points = s.points;
                 o
             }
@@ -222,14 +232,13 @@ impl TetherModel for QuasiStatic {
         jac
     }
 
-    /// Advances the deployed length; the shape follows the inputs at the new time (solved
-    /// there, so a step the shape cannot follow fails with the length and time kept).
+    /// Advances the deployed length; the shape follows the inputs when the outputs are read.
     fn step(
         &mut self,
-        t: f64,
+        _t: f64,
         h: f64,
         inputs: &Inputs,
-        rates: &InputRates,
+        _rates: &InputRates,
         _tol: f64,
         winch: &mut Winch,
     ) -> Result<(), ModelError> {
@@ -255,20 +264,7 @@ impl TetherModel for QuasiStatic {
                 winch.min_length, winch.max_length
             ));
         }
-        let motion = Motion::<3>::new(inputs, rates);
-        let att = motion.attachment(h);
-        let at_end = Inputs {
-            position: att.position,
-            velocity: att.velocity,
-            acceleration: att.acceleration,
-            wind: motion.wind(h),
-            winch_rate: inputs.winch_rate,
-        };
-        let shape = self
-            .shape(&at_end, length)
-            .map_err(|reason| ModelError::StepFailed { time: t, reason })?;
         self.length = length;
-        self.points = shape.points;
         Ok(())
     }
 
@@ -303,6 +299,7 @@ impl TetherModel for QuasiStatic {
     fn encode(&self, w: &mut ByteWriter) {
         w.f64(self.length);
         w.u64(self.solves);
+        w.f64(self.z_body.unwrap_or(f64::NAN));
     }
 
     fn clone_box(&self) -> Box<dyn TetherModel> {

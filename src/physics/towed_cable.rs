@@ -264,7 +264,7 @@ pub fn solve<const D: usize>(
 
 /// [`solve`] with the step tolerance `tol` and the first body-altitude guess `z_start` (m;
 /// None: straight down). Also returns the passes and the integration steps taken.
-fn solve_from<const D: usize>(
+pub fn solve_from<const D: usize>(
     props: &ChainProperties,
     length: f64,
     att: &Attachment<D>,
