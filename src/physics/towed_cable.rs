@@ -286,7 +286,11 @@ pub fn solve_from<const D: usize>(
         z_body: z_start.unwrap_or(z_att - length),
     };
     let single = props.atmosphere.is_uniform() || props.drag_free();
-    let tol_z = 1e-9_f64.max(64.0 * f64::EPSILON * (z_att.abs() + length));
+    // The body altitude is wanted to the shape's own accuracy, tol L: a density error of
+    // tol L / 8 km scale height changes the shape far less than that.
+    let tol_z = (tol * length)
+        .min(1e-3)
+        .max(1e-9_f64.max(64.0 * f64::EPSILON * (z_att.abs() + length)));
     let (mut mesh, mut steps, mut change) = (Vec::new(), 0, f64::INFINITY);
     // The previous body altitude guess and its residual F(z) - z, m.
     let mut previous: Option<(f64, f64)> = None;
