@@ -7,11 +7,12 @@
 //!
 //! - in vacuum J must be the whole Jacobian (springs, dampers, the tension-only switch, the
 //!   payout's strain-rate term and thrust), planar and spatial, taut, partly slack, paid out,
-//!   with and without damping;
+//!   with and without damping, but for the payout thrust's turning with segment 1, which it
+//!   leaves out (1e-8 of the columns, resolved by a check of its own);
 //! - with drag its velocity columns must be whole (dampers and drag), and its position columns
 //!   those of the springs alone (it leaves out the drag's turning with the segments);
 //! - the block elimination must solve (I - beta J) x = b at a stiff step (beta^2 EA / (m l0)
-//!   in the thousands), checked against the finite-difference J;
+//!   ~4e4), checked against the finite-difference J;
 //! - on the paper's tether `factor` must succeed and `solve_linear` stay finite from
 //!   beta = 1e-6 s to 10 s, and `factor` must report a singular pivot instead of panicking.
 //!
@@ -226,20 +227,20 @@ impl<const D: usize> Case<D> {
         (DMatrix::<f64>::identity(dim, dim) - w) / beta
     }
 
-    /// J by central differences of `evaluate`, with steps of 1e-7 of the segment length
-    /// (positions) and of 10 m/s (velocities); the steps actually taken (after rounding of
-    /// y +- h) are the ones divided by.
+    /// J by central differences of `evaluate`, dividing by the steps actually taken (after
+    /// the rounding of y +- h). Positions step by 1e-6 of the segment length: the round-off of
+    /// the ~6e4 m/s^2 tension accelerations over 2 h and the h^2 curvature of e = d / l are then
+    /// both ~1e-10 of a column's largest entry (~EA / (l0 m) = 4e6 1/s^2). Velocities step by
+    /// 1e-3 m/s: a velocity column's largest entry can be the 1 of dr/dt = v, and 1e-7 m/s would
+    /// leave the same round-off at ~1e-5 of it; a is linear in v but for the drag, whose
+    /// curvature over 1e-3 m/s at ~8 m/s is ~1e-9.
     fn finite_difference(&mut self) -> DMatrix<f64> {
-        self.fd_steps(1e-6 * L0, 1e-3)
-    }
-
-    fn fd_steps(&mut self, hr: f64, hv: f64) -> DMatrix<f64> {
         let dim = self.dim();
         let m = dim / 2;
         let mut j_fd = DMatrix::<f64>::zeros(dim, dim);
         let y = self.y.clone();
         for j in 0..dim {
-            let h = if j < m { hr } else { hv };
+            let h = if j < m { 1e-6 * L0 } else { 1e-3 };
             let (mut yp, mut ym) = (y.clone(), y.clone());
             yp[j] += h;
             ym[j] -= h;
@@ -253,10 +254,19 @@ impl<const D: usize> Case<D> {
     }
 }
 
-/// Largest difference over the given columns, each relative to its own largest entry in `b`.
+/// Largest difference over the given columns, each relative to its own largest entry in `b`,
+/// with a floor of 1e-9 of the whole of `b` for columns that are zero (a node between two
+/// slack segments does not feel its own position); NaN counts as infinite.
 fn worst(a: &DMatrix<f64>, b: &DMatrix<f64>, cols: std::ops::Range<usize>) -> f64 {
-    cols.map(|j| (a.column(j) - b.column(j)).amax() / b.column(j).amax())
-        .fold(0.0, f64::max)
+    let floor = 1e-9 * b.amax();
+    cols.map(|j| (a.column(j) - b.column(j)).amax() / b.column(j).amax().max(floor))
+        .fold(0.0, |acc: f64, e| {
+            if e.is_nan() {
+                f64::INFINITY
+            } else {
+                acc.max(e)
+            }
+        })
 }
 
 /// A random vector of `dim` entries in [-1, 1).
@@ -284,8 +294,8 @@ fn vacuum_error<const D: usize>(seed: u64, segs: &[Seg], ba: f64, rate: f64) -> 
 /// acceleration is a(r, v) = M^-1 (F_g + K-part + C-part + thrust) with every term written out in
 /// the linearization (G = e dT/dd + T P / l, H = BA e e^T / l0, zero on a slack segment, and
 /// the thrust's damping mu l0' / 2 on node 1). Nothing is left out but the thrust's turning
-/// with segment 1, (mu l0'^2 / 2) P / l, which is 1e-8 of the axial stiffness here: J must
-/// match central differences to their own accuracy, ~1e-9 of each column.
+/// with segment 1 (see below), ~1e-8 of its column at 0.8 m/s: J must match central
+/// differences to their own accuracy, ~1e-9 of each column.
 #[test]
 fn vacuum_jacobian_is_exact() {
     let cases: [(&str, f64); 12] = [
@@ -326,6 +336,40 @@ fn vacuum_jacobian_is_exact() {
     for (label, e) in cases {
         assert!(e < 1e-6, "{label}: {e:e}");
     }
+}
+
+/// The one term the vacuum J leaves out: the payout thrust (mu l0' / 2)(v_0 + l0' e_1 - v_1)
+/// on node 1 turns with segment 1, d/dr_1 = (mu l0'^2 / 2) P / l. At 3 m/s it is ~0.15 1/s^2
+/// against ~4e6 in the same column, far below the tolerance above, but the differences resolve
+/// it: node 1's position block of J must differ from them by that term or by nothing (should it
+/// be added), to 1 % of it, and the rest of J must match as before.
+#[test]
+fn payout_thrust_turning_is_all_that_is_left_out() {
+    let rate = 3.0;
+    let mut c = case::<3>(13, &TAUT, false, 0.0, rate);
+    let j = c.recovered(BETA);
+    let j_fd = c.finite_difference();
+    let m = c.dim() / 2;
+    let d = &j - &j_fd;
+    let block = d.view((m, 0), (3, 3)).into_owned();
+    let r1 = Vector::<3>::from_column_slice(&c.y[..3]);
+    let seg = r1 - c.att.position;
+    let (l, e) = (seg.norm(), seg.normalize());
+    let p = nalgebra::Matrix3::<f64>::identity() - e * e.transpose();
+    let turning = p * (0.5 * MU * rate * rate / (l * c.chain.masses()[1]));
+    let without = (&block + turning).amax() / turning.amax();
+    let with = block.amax() / turning.amax();
+    let mut left_out = j_fd.clone();
+    let reduced = left_out.view((m, 0), (3, 3)) - turning;
+    left_out.view_mut((m, 0), (3, 3)).copy_from(&reduced);
+    let rest_error = worst(&j, &left_out, 0..2 * m).min(worst(&j, &j_fd, 0..2 * m));
+    println!(
+        "payout at {rate} m/s: thrust turning {:.3e} 1/s^2; node 1 block of J - J_fd is \
+         -turning to {without:.1e} of it (turning included: {with:.1e}); whole J {rest_error:.2e}",
+        turning.amax()
+    );
+    assert!(without.min(with) < 1e-2, "{without:e} {with:e}");
+    assert!(rest_error < 1e-6, "{rest_error:e}");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -386,46 +430,70 @@ fn drag_velocity_columns_and_spring_position_columns_are_exact() {
 // 3. The block elimination at a stiff step
 // ---------------------------------------------------------------------------------------------
 
-/// (I - beta J_fd) x - b relative to b, for x from the chain's solve of random b's.
-fn stiff_residual<const D: usize>(seed: u64, segs: &[Seg], ba: f64, rate: f64) -> f64 {
+/// The solve's errors at beta = 0.1 s for random b against W = I - beta J_fd: (componentwise
+/// backward error max_i |W x - b|_i / (|b| + |W| |x|)_i, difference from W^-1 b by dense LU
+/// relative to its largest entry, plain residual |W x - b| / |b|).
+fn stiff_errors<const D: usize>(seed: u64, segs: &[Seg], ba: f64, rate: f64) -> (f64, f64, f64) {
     let beta = 0.1;
     let mut c = case::<D>(seed, segs, false, ba, rate);
     let j_fd = c.finite_difference();
     assert!(c.factor(beta), "factor({beta}) failed");
     let dim = c.dim();
     let w = DMatrix::<f64>::identity(dim, dim) - j_fd * beta;
+    let lu = w.clone().lu();
+    let w_abs = w.abs();
     let mut rng = XorShift(seed.wrapping_mul(7919));
-    let mut err: f64 = 0.0;
+    let (mut backward, mut forward, mut residual): (f64, f64, f64) = (0.0, 0.0, 0.0);
     for _ in 0..8 {
         let b = DVector::from_vec(random(&mut rng, dim));
         let x = DVector::from_vec(c.solve(b.as_slice()));
-        err = err.max((&w * x - &b).amax() / b.amax());
+        let r = &w * &x - &b;
+        let scale = b.abs() + &w_abs * x.abs();
+        backward = (0..dim)
+            .map(|i| r[i].abs() / scale[i])
+            .fold(backward, f64::max);
+        let dense = lu.solve(&b).expect("W invertible");
+        forward = forward.max((&x - &dense).amax() / dense.amax());
+        residual = residual.max(r.amax() / b.amax());
     }
-    err
+    (backward, forward, residual)
 }
 
-/// At beta = 0.1 s the axial term beta^2 EA / (m l0) of the eliminated system is ~7e4 times
-/// the mass: the elimination must still give x with (I - beta J) x = b, J by differences.
+/// At beta = 0.1 s the axial term beta^2 EA / (m l0) of the eliminated system is ~4e4 times
+/// the mass: the block elimination must still solve (I - beta J) x = b for J by differences.
+///
+/// The plain residual |W x - b| / |b| cannot show this to 1e-6: W's entries reach
+/// beta EA / (l0 m) ~ 4e5 and the differences' round-off on them (~1e-10 of that) times |x| ~ 10
+/// leaves ~1e-5 whatever the solve. The componentwise backward error (the smallest relative
+/// change of W's entries and b's that x solves exactly, Oettli-Prager) is free of that scale,
+/// and so is the comparison with the dense solve of the same W: a change of 1e-4 in one
+/// 3 x 3 block of J moves them to 1e-6..5e-5 and 4e-5..0.6 on these states.
 #[test]
 fn stiff_solve_satisfies_the_system() {
-    let cases: [(&str, f64); 5] = [
-        ("planar, taut", stiff_residual::<2>(31, &TAUT, BA, 0.0)),
-        ("spatial, taut", stiff_residual::<3>(32, &TAUT, BA, 0.0)),
+    let cases: [(&str, (f64, f64, f64)); 5] = [
+        ("planar, taut", stiff_errors::<2>(31, &TAUT, BA, 0.0)),
+        ("spatial, taut", stiff_errors::<3>(32, &TAUT, BA, 0.0)),
         (
             "spatial, taut, BA = 0",
-            stiff_residual::<3>(33, &TAUT, 0.0, 0.0),
+            stiff_errors::<3>(33, &TAUT, 0.0, 0.0),
         ),
-        ("spatial, slack", stiff_residual::<3>(34, &MIXED, BA, 0.0)),
+        ("spatial, slack", stiff_errors::<3>(34, &MIXED, BA, 0.0)),
         (
             "planar, payout, slack",
-            stiff_residual::<2>(35, &MIXED, BA, 0.8),
+            stiff_errors::<2>(35, &MIXED, BA, 0.8),
         ),
     ];
-    for (label, e) in cases {
-        println!("stiff solve residual, {label}: {e:.2e}");
+    for (label, (backward, forward, residual)) in cases {
+        println!(
+            "stiff solve (beta 0.1 s), {label}: componentwise backward error {backward:.2e}, \
+             vs dense solve {forward:.2e} (plain residual {residual:.2e})"
+        );
     }
-    for (label, e) in cases {
-        assert!(e < 1e-6, "{label}: {e:e}");
+    for (label, (backward, forward, _)) in cases {
+        assert!(
+            backward < 1e-8 && forward < 1e-6,
+            "{label}: {backward:e} {forward:e}"
+        );
     }
 }
 
@@ -559,74 +627,4 @@ fn factor_reports_singular_pivots() {
     let mut c = case::<3>(51, &TAUT, true, BA, 0.0);
     assert!(!c.factor(f64::NAN), "NaN beta: factor should fail");
     assert!(c.factor(0.1), "factor after a failure");
-}
-
-fn where_worst(a: &DMatrix<f64>, b: &DMatrix<f64>) {
-    let mut best = (0.0, 0, 0);
-    for j in 0..a.ncols() {
-        let s = b.column(j).amax();
-        for i in 0..a.nrows() {
-            let e = (a[(i, j)] - b[(i, j)]).abs() / s;
-            if e > best.0 {
-                best = (e, i, j);
-            }
-        }
-    }
-    let (e, i, j) = best;
-    println!(
-        "worst {e:.3e} at ({i},{j}): rec {} fd {} colmax {}",
-        a[(i, j)],
-        b[(i, j)],
-        b.column(j).amax()
-    );
-}
-
-#[test]
-fn diag() {
-    for (seed, segs, ba, rate) in [
-        (31u64, TAUT, BA, 0.0),
-        (33, TAUT, 0.0, 0.0),
-        (34, MIXED, BA, 0.0),
-    ] {
-        let beta = 0.1;
-        let mut c = case::<3>(seed, &segs, false, ba, rate);
-        let j_fd = c.finite_difference();
-        let dim = c.dim();
-        let m = dim / 2;
-        let w = DMatrix::<f64>::identity(dim, dim) - &j_fd * beta;
-        let mut rng = XorShift(seed);
-        let b = DVector::from_vec(random(&mut rng, dim));
-        let metrics = |x: &DVector<f64>| {
-            let r = &w * x - &b;
-            let wx = w.abs() * x.abs();
-            let cw = (0..dim)
-                .map(|i| r[i].abs() / (b[i].abs() + wx[i]))
-                .fold(0.0, f64::max);
-            let xd = w.clone().lu().solve(&b).unwrap();
-            (cw, (x - &xd).amax() / xd.amax())
-        };
-        // bug a: transpose the lower coupling block (node 2 row, node 1 col) of K
-        for bug in 0..4 {
-            let mut jb = j_fd.clone();
-            match bug {
-                0 => {}
-                1 => {
-                    let blk = jb.view((m + 6, 3), (3, 3)).transpose();
-                    jb.view_mut((m + 6, 3), (3, 3)).copy_from(&blk);
-                }
-                2 => {
-                    let blk = jb.view((m + 6, m + 3), (3, 3)) * 1.01;
-                    jb.view_mut((m + 6, m + 3), (3, 3)).copy_from(&blk);
-                }
-                _ => {
-                    let blk = jb.view((m + 6, 3), (3, 3)) * 1.0001;
-                    jb.view_mut((m + 6, 3), (3, 3)).copy_from(&blk);
-                }
-            }
-            let wb = DMatrix::<f64>::identity(dim, dim) - &jb * beta;
-            let xb = wb.lu().solve(&b).unwrap();
-            let (cw, fe) = metrics(&xb);
-            println!("seed {seed} bug {bug}: componentwise {cw:.2e} forward {fe:.2e}");
-        }
-    }
 }

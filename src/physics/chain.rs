@@ -138,6 +138,23 @@ pub fn lumped_mass(props: &ChainProperties, lengths: &[f64], i: usize) -> f64 {
     }
 }
 
+/// Flat positions and velocities with a new node 1 at `r` (m) moving at `v` (m/s) put before
+/// the old nodes (a split of the first segment).
+pub fn with_new_top_node<const D: usize>(
+    r: &Vector<D>,
+    v: &Vector<D>,
+    pos: &[f64],
+    vel: &[f64],
+) -> (Vec<f64>, Vec<f64>) {
+    let prepend = |x: &Vector<D>, rest: &[f64]| {
+        let mut out = Vec::with_capacity(rest.len() + D);
+        out.extend_from_slice(x.as_slice());
+        out.extend_from_slice(rest);
+        out
+    };
+    (prepend(r, pos), prepend(v, vel))
+}
+
 /// Reads node `i` (0-based over nodes 1..=n) from a flat state slice.
 #[inline]
 pub fn node<const D: usize>(flat: &[f64], i: usize) -> Vector<D> {
@@ -233,16 +250,10 @@ impl<const D: usize> Chain<D> {
         let e_dot = (v1 - att.velocity - e * self.top_rate) / l1;
         let r_new = att.position + e * top;
         let v_new = att.velocity + e * self.top_rate + e_dot * top;
-        let mut new_pos = Vec::with_capacity(pos.len() + D);
-        new_pos.extend_from_slice(r_new.as_slice());
-        new_pos.extend_from_slice(pos);
-        let mut new_vel = Vec::with_capacity(vel.len() + D);
-        new_vel.extend_from_slice(v_new.as_slice());
-        new_vel.extend_from_slice(vel);
         self.lengths[0] = l1 - top;
         self.lengths.insert(0, top);
         self.resize();
-        (new_pos, new_vel)
+        with_new_top_node(&r_new, &v_new, pos, vel)
     }
 
     /// Merges the first two links into one of their summed length, removing node 1. The

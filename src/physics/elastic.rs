@@ -20,7 +20,10 @@
 //! T_(i+1) e_(i+1) have no constraints, so nothing is projected.
 //!
 //! For implicit steps the force Jacobians are exact for the springs, dampers and the switch
-//! (zero on the slack side) and for the drag's velocity dependence: per segment
+//! (zero on the slack side) and for the velocity dependence of the drag and of the payout
+//! thrust; left out are the drag's and the thrust's dependence on the segment directions
+//! (tests/elastic_jacobian.rs measures both; the thrust's is (mu l0'^2 / 2) P / l, 1e-7 of the
+//! Jacobian at 3 m/s payout) and the density's on altitude. Per segment
 //! G = dS/dd = e (dT/dd) + T (I - e e^T) / l and H = dS/dw = (BA / l0) e e^T for S = T e,
 //! with dT/dd = (EA / l0) e^T + (BA / l0) (w^T (I - e e^T) / l - (l0' / l0) e^T). Eliminating
 //! the position part of (I - beta J) x = b (x_r = b_r + beta x_v) leaves
@@ -30,7 +33,7 @@
 use nalgebra::SMatrix;
 
 use super::atmosphere::isa_densities;
-use super::chain::{Attachment, ChainProperties, Vector, lumped_mass, node, up};
+use super::chain::{Attachment, ChainProperties, Vector, lumped_mass, node, up, with_new_top_node};
 use super::loads::{DragLaw, body_drag, body_drag_derivative};
 
 type Matrix<const D: usize> = SMatrix<f64, D, D>;
@@ -482,16 +485,10 @@ impl<const D: usize> ElasticChain<D> {
         let v_exit = att.velocity + e * self.top_rate;
         let r_new = att.position + d * f;
         let v_new = v_exit + (v1 - v_exit) * f;
-        let mut new_pos = Vec::with_capacity(pos.len() + D);
-        new_pos.extend_from_slice(r_new.as_slice());
-        new_pos.extend_from_slice(pos);
-        let mut new_vel = Vec::with_capacity(vel.len() + D);
-        new_vel.extend_from_slice(v_new.as_slice());
-        new_vel.extend_from_slice(vel);
         self.lengths[0] = l0 - top;
         self.lengths.insert(0, top);
         self.resize();
-        (new_pos, new_vel)
+        with_new_top_node(&r_new, &v_new, pos, vel)
     }
 
     /// Merges the first two segments (their unstretched lengths add), removing node 1.
