@@ -31,9 +31,12 @@ fn rigid_steady_state_converges_to_the_quasi_static_shape() {
             air_density: 0.9093,
             ..Parameters::default()
         };
+        // The continuous shape integrated to 1e-10 (at the default 1e-6 its own error, about
+        // 1e-6 L, would hide the chain's at 400 segments).
         let qs = Simulation::new(
             Parameters {
                 level: TetherLevel::QuasiStatic,
+                tolerance: 1e-10,
                 ..base
             },
             tow(),

@@ -9,9 +9,7 @@
 // Index loops over several arrays of one length read plainer than zipped iterators here.
 #![allow(clippy::needless_range_loop)]
 
-use super::{
-    DEFAULT_BUDGET, IntegrationError, Stats, System, accepted, is_sliver, landing, rejected,
-};
+use super::{DEFAULT_BUDGET, IntegrationError, Memory, Method, Stats, System, drive};
 
 // Dormand-Prince 5(4) coefficients (Hairer, Norsett & Wanner, Solving ODEs I, table 5.2).
 const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
@@ -120,69 +118,12 @@ impl Dopri5 {
         tol: f64,
         f0: Option<&[f64]>,
     ) -> Result<(), IntegrationError> {
-        let n = sys.dim();
-        self.resize(n);
-        if t1 <= t0 {
-            return Ok(());
-        }
-        let mut t = t0;
-        match f0 {
-            Some(f) => self.k[0].copy_from_slice(f),
-            None => {
-                sys.rhs(t, y, &mut self.k[0]);
-                self.stats.evaluations += 1;
-            }
-        }
-        if is_sliver(t0, t1) {
-            for (yi, ki) in y.iter_mut().zip(&self.k[0]) {
-                *yi += (t1 - t0) * ki;
-            }
-            sys.project(t1, y);
-            return Ok(());
-        }
-        let mut h = if self.next_step > 0.0 {
-            self.next_step
-        } else {
-            self.initial_step(sys, t, y, tol, t1 - t0)
-        };
-        let mut rejected_last = false;
-        loop {
-            if self.budget == 0 {
-                return Err(IntegrationError::TooManySteps { time: t });
-            }
-            self.budget -= 1;
-            h = h.min(sys.max_step());
-            let (last, h_try) = landing(t, t1, h)?;
-            let err = self.attempt(sys, t, h_try, y, tol);
-            if err <= 1.0 {
-                // Accept: stage holds y5 at t + h_try.
-                t = if last { t1 } else { t + h_try };
-                y.copy_from_slice(&self.stage);
-                sys.project(t, y);
-                self.stats.accepted += 1;
-                let full = h_try >= h;
-                h = accepted(h, h_try, err, &mut self.last_error, 0.2, rejected_last);
-                if full {
-                    self.accuracy_step = h;
-                }
-                rejected_last = false;
-                if last {
-                    self.next_step = h;
-                    return Ok(());
-                }
-                sys.rhs(t, y, &mut self.k[0]);
-                self.stats.evaluations += 1;
-            } else {
-                self.stats.rejected += 1;
-                rejected_last = true;
-                h = rejected(h_try, err, 0.2);
-            }
-        }
+        drive(self, sys, t0, t1, y, tol, f0)
     }
 
     /// One trial step from (t, y) of size h; leaves the fifth-order result in `stage` and
     /// returns the error ratio (<= 1 accepts). Uses k[0] = f(t, y).
-    fn attempt<S: System>(&mut self, sys: &mut S, t: f64, h: f64, y: &[f64], tol: f64) -> f64 {
+    fn trial<S: System>(&mut self, sys: &mut S, t: f64, h: f64, y: &[f64], tol: f64) -> f64 {
         let n = y.len();
         for s in 1..7 {
             for i in 0..n {
@@ -252,6 +193,45 @@ impl Dopri5 {
             (tol / d1.max(d2)).powf(0.2) * 0.1
         };
         (100.0 * h0).min(h1).min(span)
+    }
+}
+
+impl<S: System> Method<S> for Dopri5 {
+    fn resize(&mut self, n: usize) {
+        Dopri5::resize(self, n);
+    }
+    fn slope(&mut self) -> &mut [f64] {
+        &mut self.k[0]
+    }
+    fn first_step(&mut self, sys: &mut S, t: f64, y: &[f64], tol: f64, span: f64) -> f64 {
+        self.initial_step(sys, t, y, tol, span)
+    }
+    fn step_cap(&self, sys: &S) -> f64 {
+        sys.max_step()
+    }
+    fn attempt(&mut self, sys: &mut S, t: f64, h: f64, y: &[f64], tol: f64) -> f64 {
+        self.trial(sys, t, h, y, tol)
+    }
+    fn result(&self) -> &[f64] {
+        &self.stage
+    }
+    fn exponent(&self) -> f64 {
+        0.2
+    }
+    /// A step taken at its full proposal was limited by accuracy (or the stability bound),
+    /// not by landing: its successor is the accuracy-driven step `auto` reads.
+    fn accepted_step(&mut self, h: f64, h_try: f64, next: f64) {
+        if h_try >= h {
+            self.accuracy_step = next;
+        }
+    }
+    fn memory(&mut self) -> Memory<'_> {
+        Memory {
+            next_step: &mut self.next_step,
+            last_error: &mut self.last_error,
+            stats: &mut self.stats,
+            budget: &mut self.budget,
+        }
     }
 }
 

@@ -162,5 +162,129 @@ fn rejected(h_try: f64, err: f64, exponent: f64) -> f64 {
     h_try * fac
 }
 
+/// One integration method as the shared driver [`drive`] sees it: trial steps with an error
+/// ratio, the method's own step memory and counters, and what it needs done at each new
+/// accepted point. Both [`Dopri5`] and [`Rosenbrock`] are driven by the same loop.
+pub trait Method<S: System> {
+    /// Sizes the method's buffers for `n` state components.
+    fn resize(&mut self, n: usize);
+    /// The buffer holding f(t, y) at the current point.
+    fn slope(&mut self) -> &mut [f64];
+    /// Called once f(t, y) is in [`Method::slope`] at a new point (the implicit method
+    /// linearizes there).
+    fn at_point(&mut self, _sys: &mut S, _t: f64, _y: &[f64]) {}
+    /// The first step to try when no step memory exists, s.
+    fn first_step(&mut self, sys: &mut S, t: f64, y: &[f64], tol: f64, span: f64) -> f64;
+    /// The largest step the method may take from the current point, s.
+    fn step_cap(&self, _sys: &S) -> f64 {
+        f64::INFINITY
+    }
+    /// One trial step of size h from (t, y): the result goes to [`Method::result`], the error
+    /// ratio (<= 1 accepts) is returned.
+    fn attempt(&mut self, sys: &mut S, t: f64, h: f64, y: &[f64], tol: f64) -> f64;
+    /// The last trial step's result.
+    fn result(&self) -> &[f64];
+    /// 1 / (order of the error estimate + 1), for the step controller.
+    fn exponent(&self) -> f64;
+    /// After an accepted step of size `h_try` whose proposal was `h`, with the next proposal
+    /// `next` (the explicit method records its accuracy-driven step here).
+    fn accepted_step(&mut self, _h: f64, _h_try: f64, _next: f64) {}
+    /// The step memory, counters and budget.
+    fn memory(&mut self) -> Memory<'_>;
+}
+
+/// A method's step memory and counters, lent to the driver.
+pub struct Memory<'a> {
+    /// Proposed next step, s (0: none yet).
+    pub next_step: &'a mut f64,
+    /// Error ratio of the last accepted step (for the PI controller).
+    pub last_error: &'a mut f64,
+    /// Work counters.
+    pub stats: &'a mut Stats,
+    /// Steps left before [`IntegrationError::TooManySteps`].
+    pub budget: &'a mut u64,
+}
+
+/// The driver loop every method shares: from (t0, y) to t1 with error control at `tol`,
+/// landing exactly on t1, projecting after every accepted step and re-evaluating the slope
+/// there; `f0` is f(t0, y) when the caller has it (not counted here). On error `y` holds the
+/// solution at the time the error reports.
+pub fn drive<S: System, M: Method<S>>(
+    m: &mut M,
+    sys: &mut S,
+    t0: f64,
+    t1: f64,
+    y: &mut [f64],
+    tol: f64,
+    f0: Option<&[f64]>,
+) -> Result<(), IntegrationError> {
+    let n = sys.dim();
+    m.resize(n);
+    if t1 <= t0 {
+        return Ok(());
+    }
+    let mut t = t0;
+    match f0 {
+        Some(f) => m.slope().copy_from_slice(f),
+        None => {
+            sys.rhs(t, y, m.slope());
+            m.memory().stats.evaluations += 1;
+        }
+    }
+    if is_sliver(t0, t1) {
+        let slope = m.slope();
+        for (yi, ki) in y.iter_mut().zip(slope.iter()) {
+            *yi += (t1 - t0) * ki;
+        }
+        sys.project(t1, y);
+        return Ok(());
+    }
+    m.at_point(sys, t, y);
+    let remembered = *m.memory().next_step;
+    let mut h = if remembered > 0.0 {
+        remembered
+    } else {
+        m.first_step(sys, t, y, tol, t1 - t0)
+    };
+    let mut rejected_last = false;
+    loop {
+        {
+            let budget = m.memory().budget;
+            if *budget == 0 {
+                return Err(IntegrationError::TooManySteps { time: t });
+            }
+            *budget -= 1;
+        }
+        h = h.min(m.step_cap(sys));
+        let (last, h_try) = landing(t, t1, h)?;
+        let err = m.attempt(sys, t, h_try, y, tol);
+        let exponent = m.exponent();
+        if err <= 1.0 {
+            t = if last { t1 } else { t + h_try };
+            y.copy_from_slice(m.result());
+            sys.project(t, y);
+            let proposal = h;
+            {
+                let mem = m.memory();
+                mem.stats.accepted += 1;
+                h = accepted(h, h_try, err, mem.last_error, exponent, rejected_last);
+            }
+            m.accepted_step(proposal, h_try, h);
+            rejected_last = false;
+            if last {
+                *m.memory().next_step = h;
+                return Ok(());
+            }
+            sys.rhs(t, y, m.slope());
+            m.memory().stats.evaluations += 1;
+            m.at_point(sys, t, y);
+        } else {
+            m.memory().stats.rejected += 1;
+            rejected_last = true;
+            h = rejected(h_try, err, exponent);
+        }
+    }
+}
+
 /// Default step budget: internal steps allowed before giving up (a guard against hangs).
 pub const DEFAULT_BUDGET: u64 = 1_000_000;

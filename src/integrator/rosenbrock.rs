@@ -24,9 +24,7 @@
 // Index loops over several arrays of one length read plainer than zipped iterators here.
 #![allow(clippy::needless_range_loop)]
 
-use super::{
-    DEFAULT_BUDGET, IntegrationError, Linearized, Stats, accepted, is_sliver, landing, rejected,
-};
+use super::{DEFAULT_BUDGET, IntegrationError, Linearized, Memory, Method, Stats, drive};
 
 /// Most stages of a scheme here.
 const S: usize = 4;
@@ -252,73 +250,12 @@ impl Rosenbrock {
         tol: f64,
         f0: Option<&[f64]>,
     ) -> Result<(), IntegrationError> {
-        let n = sys.dim();
-        self.resize(n);
-        if t1 <= t0 {
-            return Ok(());
-        }
-        let mut t = t0;
-        match f0 {
-            Some(f) => self.f0.copy_from_slice(f),
-            None => {
-                sys.rhs(t, y, &mut self.f0);
-                self.stats.evaluations += 1;
-            }
-        }
-        if is_sliver(t0, t1) {
-            for (yi, ki) in y.iter_mut().zip(&self.f0) {
-                *yi += (t1 - t0) * ki;
-            }
-            sys.project(t1, y);
-            return Ok(());
-        }
-        sys.linearize(t, y, &self.f0);
-        let mut h = if self.next_step > 0.0 {
-            self.next_step
-        } else {
-            t1 - t0
-        };
-        let mut rejected_last = false;
-        loop {
-            if self.budget == 0 {
-                return Err(IntegrationError::TooManySteps { time: t });
-            }
-            self.budget -= 1;
-            let (last, h_try) = landing(t, t1, h)?;
-            let err = self.attempt(sys, t, h_try, y, tol);
-            if err <= 1.0 {
-                t = if last { t1 } else { t + h_try };
-                y.copy_from_slice(&self.stage);
-                sys.project(t, y);
-                self.stats.accepted += 1;
-                let k = self.tab.exponent;
-                h = accepted(h, h_try, err, &mut self.last_error, k, rejected_last);
-                rejected_last = false;
-                if last {
-                    self.next_step = h;
-                    return Ok(());
-                }
-                sys.rhs(t, y, &mut self.f0);
-                self.stats.evaluations += 1;
-                sys.linearize(t, y, &self.f0);
-            } else {
-                self.stats.rejected += 1;
-                rejected_last = true;
-                h = rejected(h_try, err, self.tab.exponent);
-            }
-        }
+        drive(self, sys, t0, t1, y, tol, f0)
     }
 
     /// One trial step from (t, y) of size h; leaves the result in `stage` and returns the
     /// error ratio (<= 1 accepts). Uses f0 = f(t, y) and the linearization at (t, y).
-    fn attempt<S2: Linearized>(
-        &mut self,
-        sys: &mut S2,
-        t: f64,
-        h: f64,
-        y: &[f64],
-        tol: f64,
-    ) -> f64 {
+    fn trial<S2: Linearized>(&mut self, sys: &mut S2, t: f64, h: f64, y: &[f64], tol: f64) -> f64 {
         let n = y.len();
         let gamma = self.tab.gamma;
         if !sys.factor(gamma * h) {
@@ -365,6 +302,40 @@ impl Rosenbrock {
             worst = worst.max(r);
         }
         worst
+    }
+}
+
+impl<S: Linearized> Method<S> for Rosenbrock {
+    fn resize(&mut self, n: usize) {
+        Rosenbrock::resize(self, n);
+    }
+    fn slope(&mut self) -> &mut [f64] {
+        &mut self.f0
+    }
+    fn at_point(&mut self, sys: &mut S, t: f64, y: &[f64]) {
+        sys.linearize(t, y, &self.f0);
+    }
+    /// The whole span: the implicit method's step follows the accuracy of the slow motion,
+    /// and a rejection shortens it.
+    fn first_step(&mut self, _sys: &mut S, _t: f64, _y: &[f64], _tol: f64, span: f64) -> f64 {
+        span
+    }
+    fn attempt(&mut self, sys: &mut S, t: f64, h: f64, y: &[f64], tol: f64) -> f64 {
+        self.trial(sys, t, h, y, tol)
+    }
+    fn result(&self) -> &[f64] {
+        &self.stage
+    }
+    fn exponent(&self) -> f64 {
+        self.tab.exponent
+    }
+    fn memory(&mut self) -> Memory<'_> {
+        Memory {
+            next_step: &mut self.next_step,
+            last_error: &mut self.last_error,
+            stats: &mut self.stats,
+            budget: &mut self.budget,
+        }
     }
 }
 

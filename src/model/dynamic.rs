@@ -177,32 +177,40 @@ impl<const D: usize> Anchor<D> {
     ///
     /// A rigid level always moves the whole chain by the position mismatch (its velocity
     /// mismatch is taken up by the projection, an impulse), so a jump of any size keeps the
-    /// chain's shape. A compliant level moves the chain's positions only by a mismatch that
-    /// the change of the inputs explains: a master sampling a smooth path where the FMU
-    /// extrapolated at constant acceleration over the last step of length h differs from it by
-    /// about j h^3 / 6 in position and j h^2 / 2 in velocity, while its acceleration input
-    /// changed by about j h. So a position mismatch with |dv| <= |da| h and
-    /// |dp| <= (|da| h + |dv|) h (plus a round-off floor) is the FMU's own extrapolation error
-    /// and is absorbed (a stiff first segment would turn it into a spike of EA |dp| / l0); a
-    /// larger one is a real jump of the attachment and stretches the first segment. A velocity
-    /// mismatch is never absorbed: it acts through the first segment as the physical
-    /// attachment's would (its damping BA |dv| / l0; in the rigid limit the rigid level's
-    /// impulse), and moving every node's velocity instead would shift the body's momentum.
+    /// chain's shape. A compliant level moves the chain's positions only by a mismatch the
+    /// master's own motion explains: a master sampling a smooth path where the FMU extrapolated
+    /// at constant acceleration over the last step of length h differs from it by about
+    /// j h^3 / 6 in position and j h^2 / 2 in velocity, while its acceleration input changed by
+    /// about j h. So a position mismatch up to B = (|da| h + |dv|) h, and never less than
+    /// 1e-6 of the shortest segment (a micrometre per metre: below any integration accuracy),
+    /// is the FMU's own extrapolation error and is absorbed (a stiff first segment would turn
+    /// it into a spike of EA |dp| / l0); one beyond 2 B is a real jump of the attachment and
+    /// stretches the first segment; in between the absorbed part fades linearly, so the
+    /// outputs stay continuous in the inputs (and the floor keeps them smooth where the
+    /// master's acceleration happens to match the extrapolation, da -> 0). A velocity mismatch
+    /// is never absorbed: it acts through the first segment as the physical attachment's would
+    /// (its damping BA |dv| / l0; in the rigid limit the rigid level's impulse), and moving
+    /// every node's velocity instead would shift the body's momentum.
     fn follow<C: NodeModel<D>>(&self, chain: &C, att: &Attachment<D>, pos: &mut [f64]) {
         let dp = att.position - self.position;
         if C::RIGID {
             translate(pos, &dp);
             return;
         }
-        let dv = att.velocity - self.velocity;
+        let dv = (att.velocity - self.velocity).norm();
         let da = (att.acceleration - self.acceleration).norm();
         let h = self.span;
-        let floor_p = 64.0 * f64::EPSILON * (att.position.amax() + chain.total_length());
-        let floor_v = 64.0 * f64::EPSILON * (att.velocity.amax() + 1.0);
-        let smooth =
-            dv.norm() <= da * h + floor_v && dp.norm() <= (da * h + dv.norm()) * h + floor_p;
-        if smooth {
-            translate(pos, &dp);
+        let shortest = chain
+            .lengths()
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        let floor = (1e-6 * shortest)
+            .max(64.0 * f64::EPSILON * (att.position.amax() + chain.total_length()));
+        let bound = (da * h + dv) * h + floor;
+        let absorbed = (2.0 - dp.norm() / bound).clamp(0.0, 1.0);
+        if absorbed > 0.0 {
+            translate(pos, &(dp * absorbed));
         }
     }
 

@@ -12,9 +12,9 @@
 //! enter through the output derivatives). Exact in a uniform atmosphere; with ISA it leaves
 //! out the change of the shape with the body's altitude (about 1 % of L' on the paper's tow).
 //!
-//! Cost: one shape solve per communication point (when the outputs are read), integrated to
-//! `solver.tolerance` and started from the last body altitude; `fmi2DoStep` only advances the
-//! deployed length.
+//! Cost: a shape solve at the end of every step (started from the last one's body altitude)
+//! and one when the outputs are read (started from that, so usually a single pass),
+//! integrated to `solver.tolerance`.
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -41,7 +41,10 @@ pub struct QuasiStatic {
     points: Vec<Vector3<f64>>,
     /// Relative accuracy of the shape integration (`solver.tolerance`).
     tolerance: f64,
-    /// Body altitude of the last shape, m: the next solve's first guess.
+    /// Body altitude below the attachment of the shape solved at the end of the last step
+    /// (or at initialization), m: the first guess of every solve until the next step, so that
+    /// the outputs are a function of the state and the inputs alone (reading them at trial
+    /// inputs leaves no trace).
     z_body: Option<f64>,
 }
 
@@ -82,7 +85,8 @@ impl QuasiStatic {
     /// The steady shape for these inputs and deployed length (m).
     fn shape(&mut self, inputs: &Inputs, length: f64) -> Result<Shape, String> {
         self.solves += 1;
-        let (p, tol, z) = (&self.props, self.tolerance, self.z_body);
+        let (p, tol) = (&self.props, self.tolerance);
+        let z = self.z_body.map(|dz| inputs.position.z + dz);
         let shape: Shape = if self.planar {
             let (att, wind) = (attachment::<2>(inputs), embed::<2>(&inputs.wind));
             towed_cable::solve_from(p, length, &att, &wind, tol, z)
@@ -161,7 +165,7 @@ pub fn build(params: &Parameters, inputs: &Inputs) -> Result<Box<dyn TetherModel
     let shape = q
         .shape(inputs, params.length)
         .map_err(ModelError::Initialization)?;
-    q.z_body = Some(shape.body.z);
+    q.z_body = Some(shape.body.z - inputs.position.z);
     q.points = shape.points;
     Ok(Box::new(q))
 }
@@ -185,7 +189,6 @@ impl TetherModel for QuasiStatic {
         match self.shape(inputs, self.length) {
             Ok(s) => {
                 let o = self.outputs_of(&s, inputs, rate);
-                self.z_body = Some(s.body.z);
                 self.points = s.points;
                 o
             }
@@ -232,13 +235,14 @@ impl TetherModel for QuasiStatic {
         jac
     }
 
-    /// Advances the deployed length; the shape follows the inputs when the outputs are read.
+    /// Advances the deployed length and solves the shape at the step's end (its body
+    /// altitude starts the solves of the outputs there, which then take one pass).
     fn step(
         &mut self,
-        _t: f64,
+        t: f64,
         h: f64,
         inputs: &Inputs,
-        _rates: &InputRates,
+        rates: &InputRates,
         _tol: f64,
         winch: &mut Winch,
     ) -> Result<(), ModelError> {
@@ -264,7 +268,23 @@ impl TetherModel for QuasiStatic {
                 winch.min_length, winch.max_length
             ));
         }
+        // The shape at the end of the step under the extrapolated inputs: it must exist (else
+        // the step fails, state kept), and its body altitude starts the next solves.
+        let motion = Motion::<3>::new(inputs, rates);
+        let att = motion.attachment(h);
+        let at_end = Inputs {
+            position: att.position,
+            velocity: att.velocity,
+            acceleration: att.acceleration,
+            wind: motion.wind(h),
+            winch_rate: inputs.winch_rate,
+        };
+        let shape = self
+            .shape(&at_end, length)
+            .map_err(|reason| ModelError::StepFailed { time: t, reason })?;
         self.length = length;
+        self.z_body = Some(shape.body.z - at_end.position.z);
+        self.points = shape.points;
         Ok(())
     }
 

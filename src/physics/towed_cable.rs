@@ -13,15 +13,18 @@
 //!
 //! The density needs the body's altitude, which needs the shape, so the body altitude is
 //! iterated: guess straight down, integrate up, take body = attachment - r(L), and repeat
-//! (secant-accelerated) until it changes by less than 1e-9 m: 4 passes for the paper's scene,
-//! one for a uniform density or without drag. The passes after the first follow the first
-//! one's steps, so the iterated map is smooth in the body altitude.
+//! (secant-accelerated) until it changes by less than the shape's own accuracy, tol L
+//! (at least 1e-9 m): one pass for a uniform density or without drag, one or two when the
+//! start comes from a nearby shape. The passes after the first follow the first one's steps,
+//! so the iterated map is smooth in the body altitude.
 //!
-//! Method: Dormand-Prince 5(4) with local extrapolation and per-step error control at 1e-10
-//! (the tension's error relative to |T|, the position's relative to L), first step L / 40,
-//! steps ending exactly on s = j L / 10. The step count follows the smoothness of the shape,
-//! not any segment count: about 23 per pass for the paper's scene, with a body position error
-//! near 1.5e-12 L (see the tests). This is the continuum limit of [`super::equilibrium`]: the
+//! Method: Dormand-Prince 5(4) with local extrapolation and per-step error control at `tol`
+//! ([`solve`]: 1e-10; the quasi-static level passes `solver.tolerance`), the tension's error
+//! relative to |T| and the position's relative to L, first step L / 40, the steps following
+//! the accuracy alone; the points at s = j L / 10 are read from the method's order-4
+//! continuous extension. The step count follows the smoothness of the shape, not any segment
+//! count: about 23 per pass for the paper's scene at 1e-10, with a body position error near
+//! 1.5e-12 L (see the tests). This is the continuum limit of [`super::equilibrium`]: the
 //! rigid chain of n links converges to it as n^-2.
 
 use super::atmosphere::Atmosphere;
@@ -149,6 +152,34 @@ fn combine<const D: usize>(y: &State<D>, h: f64, c: &[f64], k: &[State<D>]) -> S
     (t, r)
 }
 
+/// Dormand-Prince's continuous extension (Hairer, Norsett & Wanner, Solving ODEs I, II.6,
+/// order 4) of r over a step of size h from r0 to r1 with stages k, at fraction x in [0, 1].
+fn dense<const D: usize>(
+    r0: &Vector<D>,
+    r1: &Vector<D>,
+    h: f64,
+    k: &[State<D>; 7],
+    x: f64,
+) -> Vector<D> {
+    const DC: [f64; 7] = [
+        -12715105075.0 / 11282082432.0,
+        0.0,
+        87487479700.0 / 32700410799.0,
+        -10690763975.0 / 1880347072.0,
+        701980252875.0 / 199316789632.0,
+        -1453857185.0 / 822651844.0,
+        69997945.0 / 29380423.0,
+    ];
+    let c2 = r1 - r0;
+    let c3 = k[0].1 * h - c2;
+    let c4 = c2 - k[6].1 * h - c3;
+    let c5 = k
+        .iter()
+        .zip(DC)
+        .fold(Vector::<D>::zeros(), |acc, (ki, d)| acc + ki.1 * (h * d));
+    r0 + (c2 + (c3 + (c4 + c5 * (1.0 - x)) * x) * (1.0 - x)) * x
+}
+
 /// Interior extremum of |T| over a step from the cubic Hermite interpolant of the end values
 /// `n0`, `n1` (N) and end slopes times the step `m0`, `m1` (N); None without a sign change.
 fn hermite_extremum(n0: f64, n1: f64, m0: f64, m1: f64) -> Option<f64> {
@@ -204,8 +235,11 @@ fn integrate<const D: usize>(
         coarse: false,
     };
     let (mut s, mut h) = (0.0, length / 40.0);
-    for j in 1..=10 {
-        let end = length * (j as f64 / 10.0);
+    // The points s = j L / 10 come from the cubic Hermite interpolant of r over the step
+    // that contains them (r' = e at both ends): the steps follow the accuracy alone.
+    let mut j = 1;
+    {
+        let end = length;
         while s < end {
             if pass.steps >= MAX_STEPS || h.is_nan() || h <= 1e-14 * length {
                 return Err(ShapeError::StepFailure { s });
@@ -238,6 +272,11 @@ fn integrate<const D: usize>(
             let (m0, m1) = (step * k[0].0.dot(&k[0].1), step * k[6].0.dot(&k[6].1));
             let inner = hermite_extremum(n0, n1, m0, m1).unwrap_or(n1);
             (pass.min, pass.max) = (pass.min.min(n1).min(inner), pass.max.max(n1).max(inner));
+            while j < 10 && length * (j as f64 / 10.0) <= next {
+                let x = (length * (j as f64 / 10.0) - s) / step;
+                pass.r[j] = dense(&y.1, &y_new.1, step, &k, x);
+                j += 1;
+            }
             (s, y, k[0]) = (next, y_new, k[6]);
             if !follow {
                 mesh.push(s);
@@ -245,7 +284,7 @@ fn integrate<const D: usize>(
                 h = (step * factor).max(if last { h } else { 0.0 });
             }
         }
-        pass.r[j] = y.1;
+        pass.r[10] = y.1;
     }
     pass.t_top = y.0;
     Ok(pass)
@@ -384,8 +423,10 @@ mod tests {
     /// The towed catenary (planar): no tether drag, uniform density, a body drag H = (-h, 0).
     /// Then dT/ds = (0, mu g), so T_x = h and T_z = u(s) = M g + mu g s. With ds = du / (mu g)
     /// and dr/ds = T / |T|: x = (h / (mu g)) asinh(u / h) and z = sqrt(h^2 + u^2) / (mu g),
-    /// each taken between u(0) and u(s). The tension is exact (a constant dT/ds); the shape
-    /// is as accurate as the integration (measured 1.3e-14 L; asserted 1e-10 L).
+    /// each taken between u(0) and u(s). The tension is exact (a constant dT/ds); the body is
+    /// as accurate as the integration (tolerance 1e-10; asserted 1e-10 L), the inner points
+    /// as the order-4 continuous extension they are read from (measured 2.9e-10 L; asserted
+    /// 1e-9 L).
     #[test]
     fn towed_catenary_matches_closed_form() {
         let mut p = scene(Atmosphere::Constant(1.225));
@@ -404,7 +445,9 @@ mod tests {
             })
             .fold(0.0, f64::max);
         println!("catenary: worst point error {:.2e} L", worst / L);
-        assert!(worst < 1e-10 * L, "{worst}");
+        assert!(worst < 1e-9 * L, "{worst}");
+        let body = (att.position - r(L) + r(0.0) - shape.body).norm();
+        assert!(body < 1e-10 * L, "body {body}");
         let top = -Vector::<2>::new(h, u(L));
         assert!((shape.top_force - top).norm() < 1e-12 * top.norm());
         assert!((shape.min_tension - h.hypot(u(0.0))).abs() < 1e-12 * top.norm());
