@@ -1,8 +1,8 @@
 """MoorDyn on equal physics (issue 9, item 8): the hover scene at Tether.fmu's ELASTIC level
 beside MoorDyn v2, both on the same line, the same damping and the same start.
 
-    .venv/bin/python build/moordyn_equal.py           # full: 600 s of the circle
-    .venv/bin/python build/moordyn_equal.py --quick   # smoke: 60 s of the circle
+    .venv/bin/python build/moordyn_equal.py           # full: 600 s of the circle, ~9 min
+    .venv/bin/python build/moordyn_equal.py --quick   # smoke: 60 s of the circle, ~2 min
 
 Prints a markdown table and writes it to out/bench/moordyn_equal.md (--quick:
 out/bench/quick/moordyn_equal.md).
@@ -41,7 +41,21 @@ against itself (FMU: tolerance 1e-6 vs 1e-9, 100 vs 200 segments; MoorDyn: dtM 5
 100 vs 200 segments); (3) CPU per simulated second of each stepping loop (process time, the
 circle part; best of two for the timed points) and the cheapest FMU setting (50 or 100 segments,
 tolerance 1e-3..1e-6) whose error against the FMU's converged reference (200 segments, tolerance
-1e-9) is no larger than MoorDyn's error against its own (200 segments at its finest dtM).
+1e-9) is no larger than MoorDyn's error against its own (200 segments, dtM 6.25e-5: with the
+same material BA the 200-segment line's segment mode has damping ratio 1.6, whose fastest real
+eigenvalue, about -2.2e4 1/s, limits RK2 to dtM < 9e-5 s; 2.5e-4 and 1.25e-4 diverge at once).
+MoorDyn's time-step error is negligible beside its segment error (dtM 5e-4 vs 2.5e-4), so the
+200-segment run at 6.25e-5 is its converged reference.
+
+Diagnostics (MoorDyn runs that change one thing, compared with the FMU at 100 segments,
+tolerance 1e-9; they test explanations of the residual difference, they are not the
+comparison): coupling step 0.01 s; Mass/m = mu (the line's inertia equal to the FMU's, its net
+weight then 0.12 % low); Cd and CdAx times 1 + the mean static strain (the FMU's drag acts on
+the stretched length). And the top tension's inertial coefficient over the lead-in (pure
+vertical motion), which shows MoorDyn's coupling artifact: the coupled point moves at the
+secant velocity, constant over a coupling step h, and the force is reported at the step's end,
+where that velocity lags the true one by a h / 2, so the reported tension lacks about
+sqrt(EA w) h / 2 = 0.57 kg of apparent mass (halving h halves it).
 """
 
 import math
@@ -83,7 +97,7 @@ MD_DTM = 5e-4             # s, MoorDyn's stable step on this scene (moordyn_peer
 TARGET_BODY = 0.01        # m
 TARGET_TENSION = 0.005    # relative
 GOAL_RATIO, FLOOR_RATIO = 300.0, 100.0
-SWEEP = [(n, tol) for n in (50, 100) for tol in (1e-3, 1e-4, 1e-5, 1e-6)]
+SWEEP = [(n, tol) for n in (50, 100) for tol in (1e-3, 1e-4, 1e-5, 3e-6, 1e-6)]
 
 _md_input_peer = mp.md_input
 #: Diagnostic changes to the next MoorDyn instances' input: "w" a Mass/m other than MD_W,
@@ -340,7 +354,8 @@ def run(quick=False, log=print):
         md = {}
 
         def md_point(segs, dtm, tag="", dur=duration, ic=None, h=MD_COUPLING):
-            r = md_run(os.path.join(work, f"md-{segs}-{dtm:g}{tag}"), segs, dtm, dur,
+            folder = "".join(ch if ch.isalnum() else "_" for ch in f"md-{segs}-{dtm:g}{tag}")
+            r = md_run(os.path.join(work, folder), segs, dtm, dur,
                        ic or ics[segs][0], h=h)
             say(f"MoorDyn {segs} seg, dtM {dtm:g}{tag}: {r['status']}, "
                 f"{1e3 * _cost(r):.1f} ms CPU / sim s")
@@ -356,17 +371,18 @@ def run(quick=False, log=print):
         # dtM < 2 / 2.2e4 = 9e-5 s for RK2 (2.5e-4 and 1.25e-4 diverge at once): dtM / 8
         md["200"] = md_point(2 * SEGMENTS, MD_DTM / 8)
         md_ref = md["200"]
-        # diagnostics: the coupling step's effect on the reported tension (lead-in only)
-        md["h/2 lead-in"] = md_point(SEGMENTS, MD_DTM, " coupling 0.01 s", dur=0.0,
-                                     h=MD_COUPLING / 2)
-        # ... and Mass/m = mu: the line's inertia equal to the FMU's (its weight then 0.12 %
-        # low, rho A g of buoyancy)
-        MASS_OVERRIDE["w"] = MU
-        try:
-            ic_mu = md_ic(os.path.join(work, "ic-mu"), SEGMENTS, MD_DTM)
-            md["w=mu"] = md_point(SEGMENTS, MD_DTM, " Mass/m = mu", ic=ic_mu[0])
-        finally:
-            MASS_OVERRIDE["w"] = None
+        # diagnostics (not the comparison; each changes one thing): the coupling step ...
+        md["h/2"] = md_point(SEGMENTS, MD_DTM, " coupling 0.01 s", h=MD_COUPLING / 2)
+        # ... Mass/m = mu: the line's inertia equal to the FMU's (its weight then 0.12 % low,
+        # rho A g of buoyancy) ... the drag on the stretched length, as the FMU's (Cd and CdAx
+        # times 1 + the mean static strain)
+        for key, change in (("w=mu", {"w": MU}), ("drag", {"drag": 1.0 + STRETCH / LENGTH})):
+            OVERRIDE.update(change)
+            try:
+                ic = md_ic(os.path.join(work, f"ic-{key}"), SEGMENTS, MD_DTM)
+                md[key] = md_point(SEGMENTS, MD_DTM, f" ({key})", ic=ic[0])
+            finally:
+                OVERRIDE.update(w=None, drag=None)
 
         # -- FMU
         fm = {}
@@ -394,8 +410,13 @@ def run(quick=False, log=print):
             ("FMU 100 seg tol 1e-9 vs MoorDyn 100 seg dtM 2.5e-4", fm["100,1e-9"], md["dt/2"]),
             (f"FMU 200 seg tol 1e-9 vs MoorDyn 200 seg dtM {md_ref['dtm']:g}", fm["ref"],
              md_ref),
-            ("diagnostic: FMU 100 seg tol 1e-9 vs MoorDyn 100 seg dtM 5e-4 with Mass/m = mu",
+            ("diagnostic: FMU 100 seg tol 1e-9 vs MoorDyn 100 seg dtM 5e-4", fm["100,1e-9"],
+             md["main"]),
+            ("diagnostic: the same, MoorDyn coupling step 0.01 s", fm["100,1e-9"], md["h/2"]),
+            ("diagnostic: the same, MoorDyn Mass/m = mu (line inertia equal, weight 0.12 % low)",
              fm["100,1e-9"], md["w=mu"]),
+            ("diagnostic: the same, MoorDyn Cd, CdAx x (1 + mean static strain)",
+             fm["100,1e-9"], md["drag"]),
         ]
         R["agreement"] = [(label, diff(a, b, circ), diff(a, b, lead)) for label, a, b in pairs]
         R["start"] = dict(
@@ -407,7 +428,7 @@ def run(quick=False, log=print):
             fmu_tension0=float(fm["main"]["tension"][0]),
             md_tension0=float(md["main"]["tension"][1]))
         R["inertia"] = dict(fmu=inertia_fit(fm["100,1e-9"]), md=inertia_fit(md["main"]),
-                            md_h2=inertia_fit(md["h/2 lead-in"]))
+                            md_h2=inertia_fit(md["h/2"]))
 
         # -- (2) each against itself
         R["self"] = [
@@ -473,13 +494,14 @@ def report(R):
     L.append("## 1. FMU against MoorDyn\n")
     L.append(f"Targets: body within {100 * TARGET_BODY:g} cm, tension within "
              f"{100 * TARGET_TENSION:g} %.\n")
-    L.append("| pair | body, circle | (at t s) | tension, circle | body, lead-in | "
-             "tension, lead-in | targets met |")
-    L.append("|---|---|---|---|---|---|---|")
+    L.append("| pair | body, circle | (at t s) | along / across the tether | tension, circle "
+             "| body, lead-in | tension, lead-in | targets met |")
+    L.append("|---|---|---|---|---|---|---|---|")
     for label, e, el in R["agreement"]:
         met = (e["body"] <= TARGET_BODY and e["tension"] <= TARGET_TENSION
                and el["body"] <= TARGET_BODY and el["tension"] <= TARGET_TENSION)
         L.append(f"| {label} | {_fmt_len(e['body'])} | {e['at']:.1f} | "
+                 f"{_fmt_len(e['radial'])} / {_fmt_len(e['normal'])} | "
                  f"{_fmt_rel(e['tension'])} | {_fmt_len(el['body'])} | "
                  f"{_fmt_rel(el['tension'])} | {'yes' if met else 'no'} |")
     L.append("")
@@ -500,9 +522,11 @@ def report(R):
              f"sqrt(EA w) = {math.sqrt(EA * MD_W):.1f} N s/m times h/2 = "
              f"{math.sqrt(EA * MD_W) * MD_COUPLING / 2:.3f} kg less apparent mass. That, not the "
              f"physics, is most of the tension difference.")
-    L.append(f"- Mass/m = mu + rho A (MoorDyn's line weighs mu g, as the FMU's) makes its line's "
-             f"inertia {100 * RHO * AREA / MU:.2f} % higher; the diagnostic row runs MoorDyn with "
-             f"Mass/m = mu instead (inertia equal, line weight {100 * RHO * AREA / MU:.2f} % low).")
+    L.append(f"- Diagnostic rows (each changes one thing in MoorDyn, against the FMU at 100 "
+             f"segments, tolerance 1e-9): the coupling step halved; Mass/m = mu instead of "
+             f"mu + rho A (MoorDyn's line then has the FMU's inertia, {100 * RHO * AREA / MU:.2f} "
+             f"% less weight); Cd and CdAx times 1 + {STRETCH / LENGTH:.3g} (the FMU's drag acts "
+             f"on the stretched length, MoorDyn's on the unstretched one).")
     L.append("")
     L.append("## 2. Each code against itself\n")
     L.append("| code | comparison | body, circle | tension, circle | body, lead-in |")

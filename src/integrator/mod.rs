@@ -47,6 +47,13 @@ pub trait Linearized: System {
     fn factor(&mut self, beta: f64) -> bool;
     /// Replaces `x` by (I - beta J)^-1 x with the last factorization.
     fn solve(&mut self, x: &mut [f64]);
+    /// Writes df/dt at (t, y) (where f(t, y) = `dy`) into `ft` and returns true, for a system
+    /// whose explicit time dependence is stiff (it then enters every stage, as the time column
+    /// of the Jacobian would); the default, false, treats the system as autonomous within a
+    /// step (each stage still evaluates f at its own time).
+    fn time_derivative(&mut self, _t: f64, _y: &[f64], _dy: &[f64], _ft: &mut [f64]) -> bool {
+        false
+    }
 }
 
 /// Largest omega h on the imaginary axis at which Dormand-Prince 5(4) does not amplify:

@@ -127,6 +127,8 @@ struct Tableau {
     /// m less the embedded method's weights: the local error estimate.
     e: [f64; S],
     alpha: [f64; S],
+    /// Row sums of G, gamma_i: the weight of h f_t in stage i (for non-autonomous systems).
+    gamma_sum: [f64; S],
 }
 
 impl Tableau {
@@ -153,6 +155,7 @@ impl Tableau {
             m: [0.0; S],
             e: [0.0; S],
             alpha: [0.0; S],
+            gamma_sum: [0.0; S],
         };
         for i in 0..s {
             for j in 0..s {
@@ -163,6 +166,7 @@ impl Tableau {
             let embedded: f64 = (0..s).map(|k| scheme.b_embedded[k] * gi[k][i]).sum();
             t.e[i] = t.m[i] - embedded;
             t.alpha[i] = scheme.a[i].iter().sum();
+            t.gamma_sum[i] = g[i][..=i].iter().sum();
         }
         t
     }
@@ -175,6 +179,9 @@ pub struct Rosenbrock {
     u: [Vec<f64>; S],
     f0: Vec<f64>,
     f: Vec<f64>,
+    /// df/dt at the current point, where the system gives it (`has_ft`).
+    ft: Vec<f64>,
+    has_ft: bool,
     stage: Vec<f64>,
     scale: Vec<f64>,
     /// Step size to try first in the next call, s (0: the whole interval).
@@ -207,6 +214,8 @@ impl Rosenbrock {
             u: Default::default(),
             f0: Vec::new(),
             f: Vec::new(),
+            ft: Vec::new(),
+            has_ft: false,
             stage: Vec::new(),
             scale: Vec::new(),
             next_step: 0.0,
@@ -220,7 +229,13 @@ impl Rosenbrock {
         for u in self.u.iter_mut() {
             u.resize(n, 0.0);
         }
-        for v in [&mut self.f0, &mut self.f, &mut self.stage, &mut self.scale] {
+        for v in [
+            &mut self.f0,
+            &mut self.f,
+            &mut self.ft,
+            &mut self.stage,
+            &mut self.scale,
+        ] {
             v.resize(n, 0.0);
         }
     }
@@ -283,6 +298,14 @@ impl Rosenbrock {
                 }
                 ui[k] = acc;
             }
+            if self.has_ft {
+                // Non-autonomous: the stage carries gamma_i h f_t (Hairer & Wanner IV.7.25),
+                // scaled by gamma h like the rest of the right-hand side.
+                let w = gamma * self.tab.gamma_sum[i] * h * h;
+                for (u, ft) in ui.iter_mut().zip(&self.ft) {
+                    *u += w * ft;
+                }
+            }
             sys.solve(ui);
         }
         sys.scale(&mut self.scale);
@@ -314,6 +337,10 @@ impl<S: Linearized> Method<S> for Rosenbrock {
     }
     fn at_point(&mut self, sys: &mut S, t: f64, y: &[f64]) {
         sys.linearize(t, y, &self.f0);
+        self.has_ft = sys.time_derivative(t, y, &self.f0, &mut self.ft);
+        if self.has_ft {
+            self.stats.evaluations += 1;
+        }
     }
     /// The whole span: the implicit method's step follows the accuracy of the slow motion,
     /// and a rejection shortens it.

@@ -354,6 +354,25 @@ impl<const D: usize, C: NodeModel<D>> Linearized for StepSystem<'_, D, C> {
         let (pos, vel) = x.split_at_mut(m);
         self.chain.solve_linear(pos, vel);
     }
+    /// A compliant level paying out or reeling in: the first segment's unstretched length
+    /// l0(t) changes within the step, which drives its stiff spring directly (EA l l0' / l0^2
+    /// on a node of a few grams); without that time column in J the W-method's steps shrink
+    /// to the spring's time scale (27 000 evaluations per simulated second at 2 m/s). A
+    /// forward difference over 1e-7 s (the dependence is smooth in t) gives it. The rigid
+    /// level (its length is a constraint, restored by projection) and a still winch need none.
+    fn time_derivative(&mut self, t: f64, z: &[f64], dz: &[f64], ft: &mut [f64]) -> bool {
+        if C::RIGID || self.top_rate == 0.0 {
+            return false;
+        }
+        let dt = (t + 1e-7 * (1.0 + (t - self.t0).abs())) - t;
+        self.rhs(t + dt, z, ft);
+        for (a, b) in ft.iter_mut().zip(dz) {
+            *a = (*a - b) / dt;
+        }
+        // Leave the chain's first segment where the state's time has it.
+        self.at(t);
+        true
+    }
 }
 
 impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
