@@ -503,3 +503,46 @@ fn explicit_and_implicit_agree_on_a_swinging_elastic_tether() {
     );
     assert!(gap < 1e-5, "{gap}");
 }
+
+/// Payout at the elastic level. Paying out straight down at a constant speed v with the
+/// airship still and no drag, every node moves at v: no node accelerates, the paid-out
+/// material joins at zero strain rate (eps' = (e . w - l l0' / l0) / l0 = 0 when the first
+/// segment lengthens at l0' (1 + eps)), and the momentum flux of the half-half rule meets the
+/// material's speed-up, so the top tension is the airborne weight g (M + mu L(t)), as for the
+/// rigid chain. The payout starts smoothly (a 5 s smoothstep to 1 m/s, so the body is not
+/// snatched) and runs through three splits of the first segment; checked from 15 s on, where
+/// the ramp's remaining bounce (2 % damping) is below 1e-4 of the weight.
+#[test]
+fn steady_payout_keeps_the_top_tension_at_the_airborne_weight() {
+    let p = Parameters {
+        segments: 20,
+        length: 110.0,
+        ..vacuum_elastic()
+    };
+    let mut sim = Simulation::new(p, at_rest(), 0.0).unwrap();
+    let h = 0.05;
+    let mut worst: f64 = 0.0;
+    for k in 0..600 {
+        let t = k as f64 * h;
+        let x = (t / 5.0).min(1.0);
+        let rate = x * x * (3.0 - 2.0 * x);
+        sim.set_inputs(Inputs {
+            winch_rate: rate,
+            ..at_rest()
+        });
+        sim.step(h).unwrap();
+        let o = sim.outputs();
+        if t + h >= 15.0 {
+            let weight = G * (p.body_mass + p.linear_density * o.length);
+            worst = worst.max((o.top_tension - weight).abs() / weight);
+        }
+        assert!(o.min_tension >= 0.0);
+    }
+    let (splits, _) = sim.remesh();
+    println!(
+        "payout 1 m/s: top tension within {worst:.2e} of the airborne weight, {splits} splits, {} evaluations",
+        sim.stats().evaluations
+    );
+    assert!(splits >= 3, "{splits}");
+    assert!(worst < 1e-4, "{worst:e}");
+}
