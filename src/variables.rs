@@ -801,7 +801,7 @@ pub const VARIABLES: &[Variable] = &[
         initial: Some(Initial::Exact),
         unit: None,
         min: Some(1.0),
-        max: Some(3.0),
+        max: Some(TETHER_LEVEL.len() as f64),
         description: "fidelity level of the tether",
         depends_on: &[],
         choices: TETHER_LEVEL,
@@ -900,6 +900,28 @@ mod tests {
         names.sort();
         names.dedup();
         assert_eq!(names.len(), VARIABLES.len());
+    }
+
+    /// The table's codes for `model.tether` and the levels the model builds are the same set,
+    /// and the declared range covers exactly them.
+    #[test]
+    fn tether_level_codes_match_the_levels() {
+        use crate::params::TetherLevel;
+        let v = Vr::ModelTether.info();
+        for (name, code, _) in v.choices {
+            let level = TetherLevel::from_code(*code).unwrap_or_else(|| panic!("{name}"));
+            assert_eq!(level as i32, *code);
+        }
+        for code in -1..10 {
+            let listed = v.choices.iter().any(|c| c.1 == code);
+            assert_eq!(
+                TetherLevel::from_code(code).is_some(),
+                listed,
+                "code {code}"
+            );
+        }
+        assert_eq!(v.min, Some(1.0));
+        assert_eq!(v.max, Some(v.choices.len() as f64));
     }
 
     #[test]

@@ -469,6 +469,7 @@ fn energy_lost_equals_damping_work() {
             y[72]
         );
     }
+    println!("energy balance: worst imbalance {worst:.2e} J of {damped:.3} J dissipated");
     assert!(damped > 1.0, "the dampers worked: {damped}");
     assert!(worst < 1e-6 * damped, "imbalance {worst:e} J of {damped} J");
 }
