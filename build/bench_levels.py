@@ -135,7 +135,10 @@ def body_error(rec, ref):
 
 
 def tension_error(rec, ref):
-    return float(np.max(np.abs(rec[:, 3] - ref[:, 3]) / np.abs(ref[:, 3]).clip(1e-9)))
+    """Largest top-tension error relative to the reference's, floored at a tenth of its mean
+    (the drop's reference goes nearly slack for moments, as build/bench.py notes)."""
+    floor = 0.1 * float(np.mean(np.abs(ref[:, 3])))
+    return float(np.max(np.abs(rec[:, 3] - ref[:, 3]) / np.maximum(np.abs(ref[:, 3]), floor)))
 
 
 def main():
