@@ -221,8 +221,7 @@ def run_libcosim(scene):
     for idx, vr, params in ((ia, vra, scene.airship), (it, vrt, scene.tether)):
         for name, value in params.items():
             if name not in vr:
-                raise ValueError(f"libcosim does not offer {name} (it ignores FMI 2.0 "
-                                 f"Enumeration variables such as init.mode, env.atmosphere)")
+                raise ValueError(f"libcosim does not offer {name}")
             if isinstance(value, bool):
                 ok = ex.boolean_initial_value(idx, vr[name], value)
             elif isinstance(value, int):
@@ -312,7 +311,7 @@ def main():
     lib = None
     try:
         from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-        log_output_level(CosimLogLevel.ERROR)  # not its warning about the Enumerations
+        log_output_level(CosimLogLevel.ERROR)  # only its errors
         t0 = time.process_time()
         lib = run_libcosim(scene)
         timings["libcosim"] = time.process_time() - t0

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{40f1f8ab-40e3-543b-9afe-a5c06e0c60d4}" description="Finite-segment tether with an end body (rigid links, elastic tension-only segments or the quasi-static continuous shape; lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{2a434ec0-c283-7a25-675d-698e41a55afe}" description="Finite-segment tether with an end body (rigid links, elastic tension-only segments or the quasi-static continuous shape; lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tether" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -30,27 +30,6 @@
       <BaseUnit kg="1" m="1" s="-1"/>
     </Unit>
   </UnitDefinitions>
-  <TypeDefinitions>
-    <SimpleType name="Atmosphere">
-      <Enumeration>
-        <Item name="constant" value="1" description="env.air_density everywhere"/>
-        <Item name="isa" value="2" description="ISA-1976 density at each node&apos;s altitude"/>
-      </Enumeration>
-    </SimpleType>
-    <SimpleType name="InitMode">
-      <Enumeration>
-        <Item name="equilibrium" value="1" description="steady shape under the initial inputs"/>
-        <Item name="hanging" value="2" description="straight down, moving with the airship"/>
-      </Enumeration>
-    </SimpleType>
-    <SimpleType name="SolverMethod">
-      <Enumeration>
-        <Item name="auto" value="1" description="per communication step: explicit where its stability bound 0.9 / omega_max allows the whole step or the tolerance keeps the steps below it anyway, else implicit"/>
-        <Item name="implicit" value="2" description="linearly implicit Rosenbrock-W, L-stable: ROS2 (order 2) at solver.tolerance &gt;= 1e-5, ROS34PW2 (order 3) below; damps the chain&apos;s fast modes"/>
-        <Item name="explicit" value="3" description="Dormand-Prince 5(4): resolves every mode, step below 0.9 / omega_max"/>
-      </Enumeration>
-    </SimpleType>
-  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="life cycle and solver events"/>
     <Category name="logStatusWarning" description="messages with status fmi2Warning"/>
@@ -166,11 +145,11 @@
     <ScalarVariable name="tether.segments" valueReference="34" description="segments of the initial length (nominal segment length = tether.length / tether.segments)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="100000" start="100"/>
     </ScalarVariable>
-    <ScalarVariable name="env.atmosphere" valueReference="35" description="air density model" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="Atmosphere" start="2"/>
+    <ScalarVariable name="env.atmosphere" valueReference="35" description="air density model; 1 = constant: env.air_density everywhere; 2 = isa: ISA-1976 density at each node&apos;s altitude" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="2" start="2"/>
     </ScalarVariable>
-    <ScalarVariable name="init.mode" valueReference="36" description="initial shape" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="InitMode" start="1"/>
+    <ScalarVariable name="init.mode" valueReference="36" description="initial shape; 1 = equilibrium: steady shape under the initial inputs; 2 = hanging: straight down, moving with the airship" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="model.planar" valueReference="37" description="restrict the tether to the x-z plane (the paper&apos;s model)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
@@ -196,8 +175,8 @@
     <ScalarVariable name="solver.max_steps" valueReference="44" description="internal steps allowed in one communication step before fmi2Discard (bounds the time of one fmi2DoStep)" causality="parameter" variability="tunable" initial="exact">
       <Integer min="1" max="1000000000" start="1000000"/>
     </ScalarVariable>
-    <ScalarVariable name="solver.method" valueReference="45" description="time integrator" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="SolverMethod" start="1"/>
+    <ScalarVariable name="solver.method" valueReference="45" description="time integrator; 1 = auto: per communication step: explicit where its stability bound 0.9 / omega_max allows the whole step or the tolerance keeps the steps below it anyway, else implicit; 2 = implicit: linearly implicit Rosenbrock-W, L-stable: ROS2 (order 2) at solver.tolerance &gt;= 1e-5, ROS34PW2 (order 3) below; damps the chain&apos;s fast modes; 3 = explicit: Dormand-Prince 5(4): resolves every mode, step below 0.9 / omega_max" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="3" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="model.tether" valueReference="46" description="fidelity level of the tether; 1 = rigid: rigid links between lumped masses (the seed paper&apos;s model); 2 = elastic: tension-only elastic segments (EA, BA) between the same lumped masses: stretch, slack, snap loads; 3 = quasi_static: steady shape of the continuous tether at each communication point: no dynamics, cost independent of tether.segments" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="3" start="1"/>

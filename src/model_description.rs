@@ -7,9 +7,7 @@
 use quick_xml::Writer;
 use std::io;
 
-use crate::variables::{
-    Causality, ENUM_TYPES, Initial, Type, VARIABLES, Variability, Variable, start_value,
-};
+use crate::variables::{Causality, Initial, Type, VARIABLES, Variability, Variable, start_value};
 
 /// `modelIdentifier`: the shared library's base name.
 pub const MODEL_IDENTIFIER: &str = "tether";
@@ -118,16 +116,12 @@ fn write_variable(w: &mut Writer<Vec<u8>>, v: &Variable) -> io::Result<()> {
         ));
     }
     el.write_inner_content(|w| {
-        let (tag, declared) = match v.ty {
-            Type::Real => ("Real", None),
-            Type::Integer => ("Integer", None),
-            Type::Boolean => ("Boolean", None),
-            Type::Enumeration(e) => ("Enumeration", Some(e.name)),
+        let tag = match v.ty {
+            Type::Real => "Real",
+            Type::Integer => "Integer",
+            Type::Boolean => "Boolean",
         };
         let mut t = w.create_element(tag);
-        if let Some(d) = declared {
-            t = t.with_attribute(("declaredType", d));
-        }
         if let Some(u) = v.unit {
             t = t.with_attribute(("unit", u));
         }
@@ -237,28 +231,6 @@ fn generate(guid: &str) -> io::Result<String> {
                                     }
                                 }
                                 base.write_empty().map(|_| ())
-                            })?;
-                    }
-                    Ok(())
-                })?;
-            w.create_element("TypeDefinitions")
-                .write_inner_content(|w| {
-                    for e in ENUM_TYPES {
-                        w.create_element("SimpleType")
-                            .with_attribute(("name", e.name))
-                            .write_inner_content(|w| {
-                                w.create_element("Enumeration").write_inner_content(|w| {
-                                    for (name, value, description) in e.items {
-                                        let value = value.to_string();
-                                        w.create_element("Item")
-                                            .with_attribute(("name", *name))
-                                            .with_attribute(("value", value.as_str()))
-                                            .with_attribute(("description", *description))
-                                            .write_empty()?;
-                                    }
-                                    Ok(())
-                                })?;
-                                Ok(())
                             })?;
                     }
                     Ok(())

@@ -48,18 +48,21 @@ pub enum TetherLevel {
     QuasiStatic = 3,
 }
 
-impl TetherLevel {
-    /// The level with this `model.tether` code.
-    pub fn from_code(code: i32) -> Option<Self> {
-        [
-            TetherLevel::Rigid,
-            TetherLevel::Elastic,
-            TetherLevel::QuasiStatic,
-        ]
-        .into_iter()
-        .find(|l| *l as i32 == code)
-    }
+/// The option of a choice parameter with a given code (its discriminant).
+macro_rules! from_code {
+    ($t:ident: $($v:ident),+) => {
+        impl $t {
+            /// The option with this code, if it is one.
+            pub fn from_code(code: i32) -> Option<Self> {
+                [$($t::$v),+].into_iter().find(|o| *o as i32 == code)
+            }
+        }
+    };
 }
+from_code!(TetherLevel: Rigid, Elastic, QuasiStatic);
+from_code!(AtmosphereKind: Constant, Isa);
+from_code!(InitMode: Equilibrium, Hanging);
+from_code!(SolverMethod: Auto, Implicit, Explicit);
 
 /// Default `tether.axial_stiffness` EA, N: a 3 mm aramid or UHMWPE line (E about 85 GPa on
 /// a 7 mm^2 section).
@@ -254,32 +257,24 @@ impl Parameters {
         for v in x[..12].iter_mut() {
             *v = finite(r)?;
         }
-        let atmosphere = match r.u64()? {
-            1 => AtmosphereKind::Constant,
-            2 => AtmosphereKind::Isa,
-            a => return Err(format!("env.atmosphere = {a} is not an item")),
-        };
+        let code = |r: &mut ByteReader| r.u64().map(|c| i32::try_from(c).unwrap_or(-1));
+        let c = code(r)?;
+        let atmosphere = AtmosphereKind::from_code(c)
+            .ok_or_else(|| format!("env.atmosphere = {c} is not an item"))?;
         let planar = r.bool()?;
-        let init_mode = match r.u64()? {
-            1 => InitMode::Equilibrium,
-            2 => InitMode::Hanging,
-            m => return Err(format!("init.mode = {m} is not an item")),
-        };
+        let c = code(r)?;
+        let init_mode =
+            InitMode::from_code(c).ok_or_else(|| format!("init.mode = {c} is not an item"))?;
         let max_steps = r.u64()?;
         if !(1..=i32::MAX as u64).contains(&max_steps) {
             return Err(format!("solver.max_steps = {max_steps} is out of range"));
         }
-        let method = match r.u64()? {
-            1 => SolverMethod::Auto,
-            2 => SolverMethod::Implicit,
-            3 => SolverMethod::Explicit,
-            m => return Err(format!("solver.method = {m} is not an item")),
-        };
-        let code = r.u64()?;
-        let level = i32::try_from(code)
-            .ok()
-            .and_then(TetherLevel::from_code)
-            .ok_or_else(|| format!("model.tether = {code} is not an item"))?;
+        let c = code(r)?;
+        let method = SolverMethod::from_code(c)
+            .ok_or_else(|| format!("solver.method = {c} is not an item"))?;
+        let c = code(r)?;
+        let level = TetherLevel::from_code(c)
+            .ok_or_else(|| format!("model.tether = {c} is not an item"))?;
         x[12] = finite(r)?;
         x[13] = finite(r)?;
         let p = Parameters {

@@ -80,65 +80,67 @@ impl Vr {
 pub enum Type {
     /// fmi2Real.
     Real,
-    /// fmi2Integer.
+    /// fmi2Integer (choice parameters too: their codes are in [`Variable::choices`], since
+    /// OSP libcosim and Ecos cannot set Enumerations).
     Integer,
     /// fmi2Boolean.
     Boolean,
-    /// An enumeration (accessed as fmi2Integer), naming its type definition.
-    Enumeration(&'static EnumType),
 }
 
-/// An enumeration type definition.
-#[derive(Debug, PartialEq, Eq)]
-pub struct EnumType {
-    /// Type name in TypeDefinitions.
-    pub name: &'static str,
-    /// Items: (name, value, description).
-    pub items: &'static [(&'static str, i32, &'static str)],
+/// `env.atmosphere`'s codes (see [`crate::params::AtmosphereKind`]).
+pub const ATMOSPHERE: &[Choice] = &[
+    ("constant", 1, "env.air_density everywhere"),
+    ("isa", 2, "ISA-1976 density at each node's altitude"),
+];
+
+/// `init.mode`'s codes (see [`crate::params::InitMode`]).
+pub const INIT_MODE: &[Choice] = &[
+    ("equilibrium", 1, "steady shape under the initial inputs"),
+    ("hanging", 2, "straight down, moving with the airship"),
+];
+
+/// `solver.method`'s codes (see [`crate::params::SolverMethod`]).
+pub const SOLVER_METHOD: &[Choice] = &[
+    (
+        "auto",
+        1,
+        "per communication step: explicit where its stability bound 0.9 / omega_max allows the whole step or the tolerance keeps the steps below it anyway, else implicit",
+    ),
+    (
+        "implicit",
+        2,
+        "linearly implicit Rosenbrock-W, L-stable: ROS2 (order 2) at solver.tolerance >= 1e-5, ROS34PW2 (order 3) below; damps the chain's fast modes",
+    ),
+    (
+        "explicit",
+        3,
+        "Dormand-Prince 5(4): resolves every mode, step below 0.9 / omega_max",
+    ),
+];
+
+/// A choice parameter: an Integer, fixed, its range the codes 1..=len (each `choices` list
+/// numbers its options from 1).
+const fn choice(
+    vr: Vr,
+    name: &'static str,
+    description: &'static str,
+    choices: &'static [Choice],
+) -> Variable {
+    Variable {
+        vr,
+        name,
+        ty: Type::Integer,
+        causality: C::Parameter,
+        variability: V::Fixed,
+        initial: Some(Initial::Exact),
+        unit: None,
+        min: Some(1.0),
+        max: Some(choices.len() as f64),
+        description,
+        depends_on: &[],
+        choices,
+    }
 }
-
-/// `env.atmosphere`'s items.
-pub const ATMOSPHERE: EnumType = EnumType {
-    name: "Atmosphere",
-    items: &[
-        ("constant", 1, "env.air_density everywhere"),
-        ("isa", 2, "ISA-1976 density at each node's altitude"),
-    ],
-};
-
-/// `init.mode`'s items.
-pub const INIT_MODE: EnumType = EnumType {
-    name: "InitMode",
-    items: &[
-        ("equilibrium", 1, "steady shape under the initial inputs"),
-        ("hanging", 2, "straight down, moving with the airship"),
-    ],
-};
-
-/// `solver.method`'s items.
-pub const SOLVER_METHOD: EnumType = EnumType {
-    name: "SolverMethod",
-    items: &[
-        (
-            "auto",
-            1,
-            "per communication step: explicit where its stability bound 0.9 / omega_max allows the whole step or the tolerance keeps the steps below it anyway, else implicit",
-        ),
-        (
-            "implicit",
-            2,
-            "linearly implicit Rosenbrock-W, L-stable: ROS2 (order 2) at solver.tolerance >= 1e-5, ROS34PW2 (order 3) below; damps the chain's fast modes",
-        ),
-        (
-            "explicit",
-            3,
-            "Dormand-Prince 5(4): resolves every mode, step below 0.9 / omega_max",
-        ),
-    ],
-};
-
-/// All enumeration types, in TypeDefinitions order.
-pub const ENUM_TYPES: [&EnumType; 3] = [&ATMOSPHERE, &INIT_MODE, &SOLVER_METHOD];
 
 /// FMI causality.
 #[allow(missing_docs)]
@@ -229,11 +231,13 @@ pub fn check_choice(v: &Variable, x: i32) -> Result<(), String> {
         .iter()
         .map(|(n, c, _)| format!("{c} ({n})"))
         .collect();
-    Err(format!(
-        "{} = {x} is out of range: valid is {}",
-        v.name,
-        names.join(", ")
-    ))
+    let (last, rest) = names.split_last().expect("a choice parameter has choices");
+    let list = if rest.is_empty() {
+        last.clone()
+    } else {
+        format!("{} or {last}", rest.join(", "))
+    };
+    Err(format!("{} = {x} is out of range: valid is {list}", v.name))
 }
 
 /// The value of an output variable among `o`, where `v` is one.
@@ -676,34 +680,13 @@ pub const VARIABLES: &[Variable] = &[
         depends_on: &[],
         choices: &[],
     },
-    Variable {
-        vr: Vr::EnvAtmosphere,
-        name: "env.atmosphere",
-        ty: Type::Enumeration(&ATMOSPHERE),
-        causality: C::Parameter,
-        variability: V::Fixed,
-        initial: Some(Initial::Exact),
-        unit: None,
-        min: None,
-        max: None,
-        description: "air density model",
-        depends_on: &[],
-        choices: &[],
-    },
-    Variable {
-        vr: Vr::InitMode,
-        name: "init.mode",
-        ty: Type::Enumeration(&INIT_MODE),
-        causality: C::Parameter,
-        variability: V::Fixed,
-        initial: Some(Initial::Exact),
-        unit: None,
-        min: None,
-        max: None,
-        description: "initial shape",
-        depends_on: &[],
-        choices: &[],
-    },
+    choice(
+        Vr::EnvAtmosphere,
+        "env.atmosphere",
+        "air density model",
+        ATMOSPHERE,
+    ),
+    choice(Vr::InitMode, "init.mode", "initial shape", INIT_MODE),
     Variable {
         vr: Vr::ModelPlanar,
         name: "model.planar",
@@ -778,34 +761,18 @@ pub const VARIABLES: &[Variable] = &[
         depends_on: &[],
         choices: &[],
     },
-    Variable {
-        vr: Vr::SolverMethod,
-        name: "solver.method",
-        ty: Type::Enumeration(&SOLVER_METHOD),
-        causality: C::Parameter,
-        variability: V::Fixed,
-        initial: Some(Initial::Exact),
-        unit: None,
-        min: None,
-        max: None,
-        description: "time integrator",
-        depends_on: &[],
-        choices: &[],
-    },
-    Variable {
-        vr: Vr::ModelTether,
-        name: "model.tether",
-        ty: Type::Integer,
-        causality: C::Parameter,
-        variability: V::Fixed,
-        initial: Some(Initial::Exact),
-        unit: None,
-        min: Some(1.0),
-        max: Some(TETHER_LEVEL.len() as f64),
-        description: "fidelity level of the tether",
-        depends_on: &[],
-        choices: TETHER_LEVEL,
-    },
+    choice(
+        Vr::SolverMethod,
+        "solver.method",
+        "time integrator",
+        SOLVER_METHOD,
+    ),
+    choice(
+        Vr::ModelTether,
+        "model.tether",
+        "fidelity level of the tether",
+        TETHER_LEVEL,
+    ),
     parameter(
         Vr::TetherAxialStiffness,
         "tether.axial_stiffness",
@@ -902,26 +869,38 @@ mod tests {
         assert_eq!(names.len(), VARIABLES.len());
     }
 
-    /// The table's codes for `model.tether` and the levels the model builds are the same set,
-    /// and the declared range covers exactly them.
+    /// Each choice parameter's codes in the table and the options the model knows are the
+    /// same set, numbered from 1, and the declared range covers exactly them.
     #[test]
-    fn tether_level_codes_match_the_levels() {
-        use crate::params::TetherLevel;
-        let v = Vr::ModelTether.info();
-        for (name, code, _) in v.choices {
-            let level = TetherLevel::from_code(*code).unwrap_or_else(|| panic!("{name}"));
-            assert_eq!(level as i32, *code);
+    fn choice_codes_match_the_options() {
+        use crate::params::{AtmosphereKind, InitMode, SolverMethod, TetherLevel};
+        type IsOption = fn(i32) -> bool;
+        let known: [(Vr, IsOption); 4] = [
+            (Vr::ModelTether, |c| TetherLevel::from_code(c).is_some()),
+            (Vr::EnvAtmosphere, |c| {
+                AtmosphereKind::from_code(c).is_some()
+            }),
+            (Vr::InitMode, |c| InitMode::from_code(c).is_some()),
+            (Vr::SolverMethod, |c| SolverMethod::from_code(c).is_some()),
+        ];
+        for (vr, is_option) in known {
+            let v = vr.info();
+            for code in -1..10 {
+                let listed = v.choices.iter().any(|c| c.1 == code);
+                assert_eq!(is_option(code), listed, "{} code {code}", v.name);
+            }
+            for (k, c) in v.choices.iter().enumerate() {
+                assert_eq!(c.1, k as i32 + 1, "{}", v.name);
+            }
+            assert_eq!(v.ty, Type::Integer);
+            assert_eq!((v.min, v.max), (Some(1.0), Some(v.choices.len() as f64)));
         }
-        for code in -1..10 {
-            let listed = v.choices.iter().any(|c| c.1 == code);
-            assert_eq!(
-                TetherLevel::from_code(code).is_some(),
-                listed,
-                "code {code}"
-            );
-        }
-        assert_eq!(v.min, Some(1.0));
-        assert_eq!(v.max, Some(v.choices.len() as f64));
+        let with_choices = VARIABLES.iter().filter(|v| !v.choices.is_empty()).count();
+        assert_eq!(
+            with_choices,
+            known.len(),
+            "a choice parameter without this check"
+        );
     }
 
     #[test]

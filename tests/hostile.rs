@@ -3002,7 +3002,7 @@ mod sequences {
     fn kind(v: &Variable) -> Kind {
         match v.ty {
             Type::Real => Kind::Real,
-            Type::Integer | Type::Enumeration(_) => Kind::Integer,
+            Type::Integer => Kind::Integer,
             Type::Boolean => Kind::Boolean,
         }
     }
@@ -3543,10 +3543,8 @@ mod sequences {
                     let (mut v, mut x): (Vec<u32>, Vec<i32>) = pairs.iter().copied().unzip();
                     let expect =
                         self.predict_set(Kind::Integer, &v, n, vr_null || value_null, |var, i| {
-                            match var.ty {
-                                Type::Enumeration(e) => e.items.iter().any(|item| item.1 == x[i]),
-                                _ => in_range(var, x[i] as f64),
-                            }
+                            // Choice parameters declare their codes 1..=len as the range.
+                            in_range(var, x[i] as f64)
                         });
                     v.resize(len, 34);
                     x.resize(len, 5);

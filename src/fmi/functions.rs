@@ -368,7 +368,7 @@ pub unsafe extern "C" fn fmi2SetReal(
     })
 }
 
-/// `fmi2SetInteger` (also Enumerations).
+/// `fmi2SetInteger` (choice parameters' codes too).
 ///
 /// # Safety
 /// Arrays of `nvr` elements.

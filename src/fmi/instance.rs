@@ -414,7 +414,6 @@ impl Instance {
             Type::Real => "Real",
             Type::Integer => "Integer",
             Type::Boolean => "Boolean",
-            Type::Enumeration(_) => "Integer",
         };
         if ty != want {
             return Err(Failure::error(format!(
@@ -450,7 +449,7 @@ impl Instance {
         })
     }
 
-    /// Reads one Integer or Enumeration.
+    /// Reads one Integer (a choice parameter's code included).
     pub fn get_integer(&mut self, vr: u32) -> Result<i32, Failure> {
         let v = Self::expect_type(vr, "Integer")?;
         Ok(match v {
@@ -548,7 +547,7 @@ impl Instance {
         Ok(Status::Ok)
     }
 
-    /// Sets several Integers or Enumerations at once, all checked first.
+    /// Sets several Integers (choice codes included) at once, all checked first.
     pub fn set_integers(&mut self, vrs: &[u32], values: &[i32]) -> FmiResult {
         let mut p = self.params;
         for (&vr, &x) in vrs.iter().zip(values) {
@@ -565,40 +564,11 @@ impl Instance {
                     Self::check_range(v, x as f64)?;
                     p.max_steps = x;
                 }
-                Vr::SolverMethod => {
-                    p.method = match x {
-                        1 => SolverMethod::Auto,
-                        2 => SolverMethod::Implicit,
-                        3 => SolverMethod::Explicit,
-                        _ => {
-                            return Err(Failure::error(format!(
-                                "solver.method = {x} is out of range: valid is 1 (auto), 2 (implicit) or 3 (explicit)"
-                            )));
-                        }
-                    }
-                }
+                Vr::SolverMethod => p.method = SolverMethod::from_code(x).expect("checked above"),
                 Vr::EnvAtmosphere => {
-                    p.atmosphere = match x {
-                        1 => AtmosphereKind::Constant,
-                        2 => AtmosphereKind::Isa,
-                        _ => {
-                            return Err(Failure::error(format!(
-                                "env.atmosphere = {x} is out of range: valid is 1 (constant) or 2 (isa)"
-                            )));
-                        }
-                    }
+                    p.atmosphere = AtmosphereKind::from_code(x).expect("checked above")
                 }
-                Vr::InitMode => {
-                    p.init_mode = match x {
-                        1 => InitMode::Equilibrium,
-                        2 => InitMode::Hanging,
-                        _ => {
-                            return Err(Failure::error(format!(
-                                "init.mode = {x} is out of range: valid is 1 (equilibrium) or 2 (hanging)"
-                            )));
-                        }
-                    }
-                }
+                Vr::InitMode => p.init_mode = InitMode::from_code(x).expect("checked above"),
                 _ => unreachable!("settable() refused the others"),
             }
         }

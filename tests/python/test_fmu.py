@@ -178,10 +178,10 @@ PARAMETERS = {
     "body.mass": ("kg", 18.0, "Real", "fixed"),
     "body.cd_area": ("m2", 0.05, "Real", "tunable"),
     "env.gravity": ("m/s2", 9.80665, "Real", "fixed"),
-    "env.atmosphere": (None, "isa", "Enumeration", "fixed"),
+    "env.atmosphere": (None, 2, "Integer", "fixed"),  # 2 = isa
     "env.air_density": ("kg/m3", 1.225, "Real", "tunable"),
     "model.planar": (None, False, "Boolean", "fixed"),
-    "init.mode": (None, "equilibrium", "Enumeration", "fixed"),
+    "init.mode": (None, 1, "Integer", "fixed"),  # 1 = equilibrium
     "solver.tolerance": (None, 1e-6, "Real", "fixed"),
 }
 INPUT_UNITS = {n: ("m/s2" if ".a" in n else "m/s" if (".v" in n or n == "winch.rate") else "m")
@@ -253,11 +253,9 @@ def test_parameter_declared(variables, name):
         assert float(v.start) == pytest.approx(default, rel=1e-4 if name == "tether.linear_density" else 1e-15)
     elif type_ == "Integer":
         assert int(v.start) == default
-    elif type_ == "Boolean":
-        assert v.start in ("false", "0", False)
     else:
-        items = {i.name: int(i.value) for i in v.declaredType.items}
-        assert int(v.start) == items[default]
+        assert type_ == "Boolean"
+        assert v.start in ("false", "0", False)
 
 
 def test_linear_density_default_is_the_papers(variables):
@@ -265,14 +263,20 @@ def test_linear_density_default_is_the_papers(variables):
     assert float(variables["tether.linear_density"].start) == pytest.approx(0.03 / 5.5, rel=1e-15)
 
 
-def test_enumerations(variables):
-    atm = {i.name for i in variables["env.atmosphere"].declaredType.items}
-    init = {i.name for i in variables["init.mode"].declaredType.items}
-    assert atm == {"constant", "isa"}
-    assert init == {"equilibrium", "hanging"}
-    # the tests use these values
-    assert {i.name: int(i.value) for i in variables["env.atmosphere"].declaredType.items} == {"constant": CONSTANT, "isa": ISA}
-    assert {i.name: int(i.value) for i in variables["init.mode"].declaredType.items} == {"equilibrium": EQUILIBRIUM, "hanging": HANGING}
+def test_choice_parameters(md, variables):
+    # interface.md: the choice parameters are Integers (OSP libcosim and Ecos cannot set
+    # Enumerations), codes unchanged, min and max set, the codes' meanings in the description
+    codes = {"env.atmosphere": {"constant": CONSTANT, "isa": ISA},
+             "init.mode": {"equilibrium": EQUILIBRIUM, "hanging": HANGING},
+             "solver.method": {"auto": 1, "implicit": 2, "explicit": 3},
+             "model.tether": {"rigid": 1, "elastic": 2, "quasi_static": 3}}
+    for name, items in codes.items():
+        v = variables[name]
+        assert v.type == "Integer" and v.declaredType is None, name
+        assert (int(v.min), int(v.max)) == (min(items.values()), max(items.values())), name
+        for item, code in items.items():
+            assert f"{code} = {item}:" in v.description, (name, v.description)
+    assert not md.typeDefinitions
 
 
 def test_unit_definitions(md, variables):

@@ -21,11 +21,10 @@ entry points with gdb, libcosimpy 0.0.6):
   FMPy's usual loop: it changes the results in the 10th significant digit. Replaying libcosim's
   exact sequence (its t_k and h_k) with FMPy gives bit-identical results, which the tests below
   require.
-* FMI 2.0 Enumeration variables are not supported: libcosim logs "FMI 2.0 Enumeration variable
-  type not supported, variable with name env.atmosphere will be ignored", and init.mode and
-  env.atmosphere cannot be set through it (the defaults, isa and equilibrium, apply). This is a
-  libcosim limitation (Enumeration is standard FMI 2.0), checked below so that it is noticed
-  when a libcosim release lifts it.
+* FMI 2.0 Enumeration variables are not supported by libcosim ("FMI 2.0 Enumeration variable
+  type not supported, variable ... will be ignored"), so the FMU's choice parameters
+  (env.atmosphere, init.mode, solver.method, model.tether) are Integers with their codes in the
+  description: libcosim sees and sets them (checked below).
 
 A libcosimpy quirk met on the way: time_series_real_samples() drops one real sample when the
 range starts at step 0 (it trims by counting step numbers equal to 0); start at step 1.
@@ -141,17 +140,15 @@ def col(rows, name):
 
 # --------------------------------------------------------------------------------------------
 
-def test_libcosim_sees_every_variable_but_the_enumerations(fmu_path):
-    """libcosim lists all Real, Integer and Boolean variables with the FMU's value references,
-    causalities and variabilities, and ignores the two Enumerations (a libcosim limitation:
-    under libcosim init.mode and env.atmosphere keep their defaults)."""
+def test_libcosim_sees_every_variable(fmu_path):
+    """libcosim lists every variable (the choice parameters are Integers) with the FMU's value
+    references, causalities and variabilities."""
     ex = CosimExecution.from_step_size(STEP_NS)
     idx = ex.add_local_slave(CosimLocalSlave(fmu_path=fmu_path, instance_name="tether"))
     seen = {v.name.decode(): v for v in ex.slave_variables(idx)}
     declared = {v.name: v for v in read_model_description(fmu_path).modelVariables}
-    enumerations = {n for n, v in declared.items() if v.type == "Enumeration"}
-    assert enumerations == {"env.atmosphere", "init.mode", "solver.method"}
-    assert set(seen) == set(declared) - enumerations
+    assert not {v.type for v in declared.values()} - {"Real", "Integer", "Boolean"}
+    assert set(seen) == set(declared)
     for name, v in seen.items():
         assert v.reference == declared[name].valueReference, name
         assert CosimVariableType(v.type).name.lower() == declared[name].type.lower(), name
@@ -260,3 +257,27 @@ def test_time_series_observer_without_python_in_the_loop(fmu_path):
     fm = fmpy_run(fmu_path, n, initial=initial)
     np.testing.assert_array_equal(samples, col(fm, "body.x"))
     assert samples[-1] > 1.0  # equilibrium in a 6 m/s wind: blown downwind
+
+
+@pytest.mark.parametrize("initial", [
+    {"init.mode": 2},
+    {"env.atmosphere": 1, "env.air_density": 0.5},
+    {"solver.method": 2},  # at 10 segments auto takes the explicit one
+    {"model.tether": 2},
+    {"model.tether": 3},
+], ids=lambda d: ",".join(f"{k}={v}" for k, v in d.items()))
+def test_libcosim_sets_every_choice_parameter(fmu_path, initial):
+    """Each choice parameter set as a libcosim initial value takes effect: the run differs
+    from the defaults' and is bit-identical to FMPy's with the same value (a 6 m/s wind, so
+    that the hanging start, the density and the levels show in the body's track)."""
+    base = {"tether.segments": 10, "airship.z": 3000.0, "wind.vx": 6.0}
+    n = 100
+    lc = libcosim_run(fmu_path, n, initial={**base, **initial})
+    fm = fmpy_run(fmu_path, n, initial={**base, **initial})
+    default = fmpy_run(fmu_path, n, initial=base)
+    np.testing.assert_array_equal(lc, fm)
+    if "solver.method" in initial:
+        # another integrator: the same solution to the tolerance, other bits
+        assert np.any(lc != default)
+    else:
+        assert np.max(np.abs(lc - default)) > 1e-6
