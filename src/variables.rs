@@ -284,14 +284,34 @@ pub fn output_rate_value(r: &OutputRates, v: Vr) -> Option<f64> {
 use Causality as C;
 use Variability as V;
 
-const AIRSHIP_MOTION: &[Vr] = &[
-    Vr::AirshipX,
-    Vr::AirshipY,
-    Vr::AirshipZ,
-    Vr::AirshipVx,
-    Vr::AirshipVy,
-    Vr::AirshipVz,
-];
+/// The inputs every body output depends on at once, whatever the level: the airship's
+/// altitude (the ISA density along the quasi-static shape), velocity and acceleration and the
+/// wind (the loads of the quasi-static shape; the rigid chain's projection takes up velocity
+/// mismatches). A component of the body's position also follows the same component of the
+/// airship's position (the rigid chain moves with it, the elastic one absorbs the master's
+/// small mismatches), and its velocity the winch rate (the rigid chain's projection, the
+/// quasi-static shape's end). `tests/model_structure.rs` observes each of these.
+macro_rules! body_dependencies {
+    ($($extra:ident),*) => {
+        &[
+            $(Vr::$extra,)*
+            Vr::AirshipZ,
+            Vr::AirshipVx,
+            Vr::AirshipVy,
+            Vr::AirshipVz,
+            Vr::AirshipAx,
+            Vr::AirshipAy,
+            Vr::AirshipAz,
+            Vr::WindVx,
+            Vr::WindVy,
+            Vr::WindVz,
+        ]
+    };
+}
+const BODY_X: &[Vr] = body_dependencies!(AirshipX);
+const BODY_Y: &[Vr] = body_dependencies!(AirshipY);
+const BODY_Z: &[Vr] = body_dependencies!();
+const BODY_VELOCITY: &[Vr] = body_dependencies!(WinchRate);
 const ALL_INPUTS: &[Vr] = &[
     Vr::AirshipX,
     Vr::AirshipY,
@@ -494,47 +514,29 @@ pub const VARIABLES: &[Variable] = &[
         "m/s",
         "payout speed, > 0 pays out, < 0 reels in",
     ),
-    output(
-        Vr::BodyX,
-        "body.x",
-        "m",
-        "end body position, x",
-        AIRSHIP_MOTION,
-    ),
-    output(
-        Vr::BodyY,
-        "body.y",
-        "m",
-        "end body position, y",
-        AIRSHIP_MOTION,
-    ),
-    output(
-        Vr::BodyZ,
-        "body.z",
-        "m",
-        "end body altitude",
-        AIRSHIP_MOTION,
-    ),
+    output(Vr::BodyX, "body.x", "m", "end body position, x", BODY_X),
+    output(Vr::BodyY, "body.y", "m", "end body position, y", BODY_Y),
+    output(Vr::BodyZ, "body.z", "m", "end body altitude", BODY_Z),
     output(
         Vr::BodyVx,
         "body.vx",
         "m/s",
         "end body velocity, x",
-        AIRSHIP_MOTION,
+        BODY_VELOCITY,
     ),
     output(
         Vr::BodyVy,
         "body.vy",
         "m/s",
         "end body velocity, y",
-        AIRSHIP_MOTION,
+        BODY_VELOCITY,
     ),
     output(
         Vr::BodyVz,
         "body.vz",
         "m/s",
         "end body velocity, z",
-        AIRSHIP_MOTION,
+        BODY_VELOCITY,
     ),
     output(
         Vr::TopFx,
