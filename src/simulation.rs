@@ -54,6 +54,14 @@ impl Simulation {
         self.time
     }
 
+    /// Takes `t` (s) as the current time: the master's communication point, within its
+    /// clock's round-off of the simulation's own time (the caller checks that), so that the
+    /// two clocks cannot drift apart over many steps. The state does not depend on it (the
+    /// integrators work in time since the communication point).
+    pub fn align_time(&mut self, t: f64) {
+        self.time = t;
+    }
+
     /// The parameters in use.
     pub fn parameters(&self) -> &Parameters {
         &self.params
@@ -114,12 +122,20 @@ impl Simulation {
         self.model.set_budget(budget);
         let winch = &mut self.winch;
         let result = self.model.step(t, h, &inputs, rates, tol, winch);
-        match &result {
-            Ok(()) => self.time = t + h,
-            Err(ModelError::StepFailed { time, .. }) => self.time = *time,
-            Err(_) => {}
-        }
-        self.advance_inputs(self.time - t, rates);
+        // The time the inputs moved on, s: h itself, not (t + h) - t, which at a Unix-time
+        // clock (1.7e9 s) is h rounded to 2.4e-7 s.
+        let elapsed = match &result {
+            Ok(()) => {
+                self.time = t + h;
+                h
+            }
+            Err(ModelError::StepFailed { time, .. }) => {
+                self.time = *time;
+                *time - t
+            }
+            Err(_) => 0.0,
+        };
+        self.advance_inputs(elapsed, rates);
         if result.is_ok() {
             let o = self.outputs();
             if o.min_tension < 0.0 && !self.winch.slack {

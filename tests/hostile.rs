@@ -3396,7 +3396,8 @@ mod sequences {
                     let now = self.time.unwrap_or(0.0);
                     let t = match when {
                         When::Right => now,
-                        When::Near => now + 1e-12 * now.abs().max(1.0),
+                        // Within a master clock's round-off (the FMU allows 16 ulps).
+                        When::Near => now + 4.0 * f64::EPSILON * now.abs().max(1.0),
                         When::Off => now + 1.0,
                         When::NaN => f64::NAN,
                     };
@@ -3414,7 +3415,8 @@ mod sequences {
                     self.check("fmi2DoStep", before, s, expect, op);
                     match s {
                         FMI2_OK | FMI2_WARNING => {
-                            self.time = Some(now + h);
+                            // The FMU takes the master's point as its time.
+                            self.time = Some(t + h);
                             STEPS_DONE.fetch_add(1, Ordering::Relaxed);
                             // A step that succeeded leaves finite outputs.
                             let before = self.fmu.log.len();

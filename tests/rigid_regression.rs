@@ -112,14 +112,17 @@ fn scenes() -> Vec<(&'static str, u64)> {
     ]
 }
 
-/// Digests of the rigid level recorded at commit d64f4d0 (see the module comment).
+/// Digests of the rigid level (see the module comment). Recorded at commit d64f4d0 and kept
+/// through the seam refactor; recorded again when the integrators moved to time since the
+/// communication point (issue 10, a Unix-time clock), which changed these scenes' outputs by
+/// round-off only: at most 9.3e-11 m and 4.4e-13 relative against d64f4d0's own numbers.
 const RECORDED: &[(&str, u64)] = &[
-    ("spatial isa auto", 0xa1178602be89afb8),
-    ("planar constant explicit", 0x2fb4e71f7be4ff1b),
-    ("spatial implicit loose hanging", 0xb846ad47bf318654),
-    ("payout splits", 0xa026363c7c9593a7),
-    ("reel-in merges", 0x2e41039535592dc0),
-    ("input jump", 0xff4e7227872306d9),
+    ("spatial isa auto", 0x7ca1ad437fff4f8b),
+    ("planar constant explicit", 0xd8b1193e952f565c),
+    ("spatial implicit loose hanging", 0xcee3600a71900fff),
+    ("payout splits", 0x038d2b7a3f9cfd90),
+    ("reel-in merges", 0xe30f79489b3f4777),
+    ("input jump", 0x3426e07f575a57e6),
 ];
 
 #[test]

@@ -272,6 +272,15 @@ fn real_parameter_slot(p: &mut Parameters, v: Vr) -> Option<&mut f64> {
     })
 }
 
+/// How far a master's communication point may differ from the FMU's time `now` (s) before a
+/// step of `h` (s) is refused: the round-off of clocks that add steps or count nanoseconds
+/// (a few ulps of the time), and never as much as a thousandth of the step, so a repeated or
+/// skipped point is always caught.
+pub fn time_tolerance(now: f64, h: f64) -> f64 {
+    let ulps = 16.0 * f64::EPSILON * now.abs().max(1.0);
+    ulps.min(1e-3 * h).max(f64::MIN_POSITIVE)
+}
+
 /// A number as a person writes it: integers plainly, others in the shorter of the two notations.
 fn number(x: f64) -> String {
     let m = x.abs();
@@ -631,9 +640,16 @@ impl Instance {
             .as_mut()
             .ok_or_else(|| Failure::error("no simulation"))?;
         let now = sim.time();
-        if !t.is_finite() || (t - now).abs() > 1e-9 * now.abs().max(1.0) {
+        if !t.is_finite() || (t - now).abs() > time_tolerance(now, h) {
+            let what = if t < now {
+                "a repeated or earlier communication point"
+            } else {
+                "a skipped interval"
+            };
             return Err(Failure::error(format!(
-                "currentCommunicationPoint = {t} s does not match the FMU's time {now} s"
+                "currentCommunicationPoint = {t} s does not match the FMU's time {now} s \
+                 ({what}: they differ by {} s, more than the round-off of a master's clock)",
+                number(t - now)
             )));
         }
         if let Some(stop) = self.stop_time
@@ -644,6 +660,7 @@ impl Instance {
                 t + h
             )));
         }
+        sim.align_time(t);
         let rates = std::mem::take(&mut self.rates);
         match sim.step_with(h, &rates) {
             Ok(()) => {

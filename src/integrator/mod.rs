@@ -89,6 +89,20 @@ pub enum IntegrationError {
 }
 
 impl IntegrationError {
+    /// The same error with its time moved by `dt` (s): from the time since a communication
+    /// point, which the integrators work in, to absolute time.
+    pub fn shifted(self, dt: f64) -> Self {
+        match self {
+            IntegrationError::StepTooSmall { time, step } => IntegrationError::StepTooSmall {
+                time: time + dt,
+                step,
+            },
+            IntegrationError::TooManySteps { time } => {
+                IntegrationError::TooManySteps { time: time + dt }
+            }
+        }
+    }
+
     /// The last time the state was valid, s.
     pub fn time(&self) -> f64 {
         match *self {

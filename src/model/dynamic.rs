@@ -611,31 +611,34 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                 _ => (h, None),
             };
             if end > tau {
+                // The integrators work in time since the communication point (a master whose
+                // clock is Unix time, 1.7e9 s, would leave steps of 1e-6 s below the time
+                // resolution of absolute times); errors are reported in absolute time.
                 let mut sys = StepSystem {
                     motion,
-                    t0: t,
+                    t0: 0.0,
                     pos_scale: length,
                     vel_scale: (self.chain.properties().gravity * length).sqrt().max(1.0),
                     top_length: l1,
-                    top_t0: t + tau,
+                    top_t0: tau,
                     top_rate: rate,
                     chain: &mut self.chain,
                     absolute: &mut self.absolute,
                 };
-                let t_end = if end == h { t + h } else { t + end };
                 shift(&mut self.y, &att, -1.0);
-                let result = self
-                    .stepper
-                    .integrate(&mut sys, t + tau, t_end, &mut self.y, tol);
-                let reached = result.map_or_else(|e| e.time(), |()| t_end);
+                let result = self.stepper.integrate(&mut sys, tau, end, &mut self.y, tol);
+                let reached = result.map_or_else(|e| e.time(), |()| end);
                 let att_end = sys.at(reached);
                 shift(&mut self.y, &att_end, 1.0);
                 let m = D * self.chain.links();
                 self.drift = self.chain.length_error(&att_end, &self.y[..m]);
                 self.anchor = Anchor::at(&att_end, h);
-                result.map_err(|e| ModelError::StepFailed {
-                    time: e.time(),
-                    reason: e.to_string(),
+                result.map_err(|e| {
+                    let e = e.shifted(t);
+                    ModelError::StepFailed {
+                        time: e.time(),
+                        reason: e.to_string(),
+                    }
                 })?;
             }
             match event {
