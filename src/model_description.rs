@@ -158,11 +158,10 @@ fn write_unknowns(w: &mut Writer<Vec<u8>>, list: &[&Variable], with_deps: bool) 
         let mut el = w
             .create_element("Unknown")
             .with_attribute(("index", index.as_str()));
-        let deps: Vec<String> = v
-            .depends_on
-            .iter()
-            .map(|d| (*d as usize + 1).to_string())
-            .collect();
+        // Ascending indices, as importers list them.
+        let mut indices: Vec<usize> = v.depends_on.iter().map(|d| *d as usize + 1).collect();
+        indices.sort_unstable();
+        let deps: Vec<String> = indices.iter().map(|i| i.to_string()).collect();
         let kinds: Vec<&str> = v.depends_on.iter().map(|_| "dependent").collect();
         let (deps, kinds) = (deps.join(" "), kinds.join(" "));
         if with_deps {
