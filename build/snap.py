@@ -2,11 +2,13 @@
 0.9 g to 15 m/s and then brakes hard (20 m/s^2) to hold the tether at 550 m, at the rigid
 and at the elastic level, through the packaged FMU.
 
-The rigid chain cannot go slack: braking, it pushes the body (tether.min_tension < 0, with
-a warning). The elastic tether goes slack where the body outruns the reel and snaps taut when
-it catches up: the peak of tether.max_tension is the snap load. Its convergence as the
-tolerance tightens shows that the error control alone resolves the slack/taut switch (the
-integrators locate no events; a step across a switch is rejected and retried smaller).
+The rigid chain can neither stretch nor go slack: braking, it decelerates the body with the
+reel (its top tension peaks near 364 N). The elastic tether stretches as the falling body
+overruns the braking reel: the peak of tether.max_tension is the snap load (974 N, 2.7 times
+the rigid chain's); the body then recoils, the line goes slack (up to 93 of its segments) and
+snaps taut again. The peak's convergence as the tolerance tightens shows that the error
+control alone resolves the slack/taut switch (the integrators locate no events; a step across
+a switch is rejected and retried smaller).
 
 Writes out/snap.csv and out/snap.png; prints the peak-convergence table."""
 
@@ -62,8 +64,11 @@ def main():
     rigid, rigid_cpu, rigid_warnings = run(1)
     elastic, elastic_cpu, _ = run(2)
     print(f"snap: rigid {rigid_cpu:.2f} s CPU, elastic {elastic_cpu:.2f} s CPU for {STOP:.0f} s")
-    for m in rigid_warnings[:2]:
-        print(f"  rigid warning: {m}")
+    pushing = [m for m in rigid_warnings if "pushing" in m]
+    print(f"  rigid level: largest link tension {rigid[:, 4].max():.1f} N, smallest "
+          f"{rigid[:, 5].min():.1f} N ({len(pushing)} warning(s) of a pushing chain); elastic "
+          f"level: largest segment tension {elastic[:, 4].max():.1f} N, up to "
+          f"{int(elastic[:, 6].max())} slack segments")
     print("elastic snap-load peak (largest tether.max_tension) against solver.tolerance:")
     print("| tolerance | peak max tension [N] | change from the previous | CPU [s] |")
     print("|---|---|---|---|")
@@ -88,11 +93,11 @@ def main():
     ax[0].plot(rigid[:, 0], rigid[:, 7], color="k", lw=0.8)
     ax[0].set(xlabel="time [s]", ylabel="winch rate [m/s]",
               title="reel: 0.9 g to 15 m/s, braking at 20 m/s2")
-    ax[1].plot(rigid[:, 0], rigid[:, 3], label="rigid: top tension")
-    ax[1].plot(rigid[:, 0], rigid[:, 5], lw=0.8, label="rigid: smallest link tension")
-    ax[1].plot(elastic[:, 0], elastic[:, 3], label="elastic: top tension")
-    ax[1].plot(elastic[:, 0], elastic[:, 4], lw=0.8, label="elastic: largest segment tension")
-    ax[1].set(xlabel="time [s]", ylabel="[N]", title="tension: the rigid chain pushes, the elastic snaps")
+    ax[1].plot(elastic[:, 0], elastic[:, 4], color="C3", lw=0.8,
+               label="elastic: largest segment tension")
+    ax[1].plot(elastic[:, 0], elastic[:, 3], color="C1", lw=0.8, label="elastic: top tension")
+    ax[1].plot(rigid[:, 0], rigid[:, 3], color="k", lw=1.4, label="rigid: top tension")
+    ax[1].set(xlabel="time [s]", ylabel="[N]", title="tension: the rigid chain misses the snap load")
     ax[1].legend(fontsize=8)
     ax[2].plot(elastic[:, 0], elastic[:, 6], color="C1")
     ax[2].set(xlabel="time [s]", ylabel="slack segments", title="elastic: segments at zero tension")
