@@ -76,8 +76,8 @@ sys.path.insert(0, HERE)
 import moordyn_peer as mp  # noqa: E402
 from moordyn_peer import (  # noqa: E402
     AREA, BODY_MASS, EA, FMU_BASE, FMU_INPUTS, FMU_RECORD, FMU_STEP, G, LEAD_IN, LENGTH,
-    MD_COUPLING, MU, RHO, RING_LIMIT, SEGMENTS, TOP_TENSION, ZETA, Tether, _close, _MoorDyn,
-    _quiet, circle, compare, md_top)
+    MD_COUPLING, MU, RHO, RING_LIMIT, SEGMENTS, ZETA, Tether, _MoorDyn,
+    _quiet, circle, compare, md_step, md_top, second_difference)
 
 ROOT = os.path.abspath(os.path.join(HERE, ".."))
 ALTITUDE = mp.ALTITUDE
@@ -181,17 +181,11 @@ def md_run(work, segments, dtm, duration, ic_state, h=MD_COUPLING):
             for k in range(-n_lead, n):
                 if k == 0:
                     c_circle = time.process_time()
-                t = k * h
-                xa, xb = md_top(t), md_top(t + h)
-                f = m.md.Step(m.s, list(xa), list((xb - xa) / h), t_md, h)
+                b, xb, tension = md_step(m, k * h, h, t_md)
                 t_md += h
-                b = np.array(m.md.GetPointPos(m.body))
-                tension = math.sqrt(f[0] ** 2 + f[1] ** 2 + f[2] ** 2)
-                if not (np.all(np.isfinite(b)) and abs(tension - TOP_TENSION) < 100.0):
-                    raise FloatingPointError("non-finite state or tension off by > 100 N")
                 last = (last + [tension])[-3:]
-                if len(last) == 3 and k >= -n_lead + 5:
-                    ringing = max(ringing, abs(last[2] - 2.0 * last[1] + last[0]))
+                if k >= -n_lead + 5:
+                    ringing = max(ringing, second_difference(last))
                 ts.append(round((k + 1) * h, 9))
                 rel.append(b - xb)
                 ten.append(tension)

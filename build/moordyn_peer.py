@@ -214,6 +214,26 @@ class _MoorDyn:
             self.md.Close(self.s)
 
 
+def md_step(m, t, h, t_md):
+    """One coupling step of MoorDyn instance `m` from scene time t (its own clock `t_md`): the
+    coupled point from md_top(t) at the secant velocity to md_top(t + h). Returns (body
+    position, attachment at t + h, top tension N); raises FloatingPointError on a non-finite
+    state or a tension more than 100 N off the static one (a diverged run)."""
+    xa, xb = md_top(t), md_top(t + h)
+    f = m.md.Step(m.s, list(xa), list((xb - xa) / h), t_md, h)
+    b = np.array(m.md.GetPointPos(m.body))
+    tension = math.sqrt(f[0] ** 2 + f[1] ** 2 + f[2] ** 2)
+    if not (np.all(np.isfinite(b)) and abs(tension - TOP_TENSION) < 100.0):
+        raise FloatingPointError("non-finite state or tension off by > 100 N")
+    return b, xb, tension
+
+
+def second_difference(last):
+    """|T(k) - 2 T(k-1) + T(k-2)| of the last three top tensions (0 before there are three):
+    what RING_LIMIT bounds."""
+    return abs(last[2] - 2.0 * last[1] + last[0]) if len(last) == 3 else 0.0
+
+
 def md_run(work, segments, dtm, duration, zeta=ZETA, ic_state=None, record=True):
     """Runs MoorDyn: IC (or a loaded IC state), lead-in, then `duration` s of the scene.
 
@@ -249,16 +269,11 @@ def md_run(work, segments, dtm, duration, zeta=ZETA, ic_state=None, record=True)
                         rel.append(b - md_top(0.0))
                         ten.append(np.nan)
                 t = k * h
-                xa, xb = md_top(t), md_top(t + h)
-                f = m.md.Step(m.s, list(xa), list((xb - xa) / h), t_md, h)
+                b, xb, tension = md_step(m, t, h, t_md)
                 t_md += h
-                b = np.array(m.md.GetPointPos(m.body))
-                tension = math.sqrt(f[0] ** 2 + f[1] ** 2 + f[2] ** 2)
-                if not (np.all(np.isfinite(b)) and abs(tension - TOP_TENSION) < 100.0):
-                    raise FloatingPointError("non-finite state or tension off by > 100 N")
                 last = (last + [tension])[-3:]
-                if len(last) == 3 and k >= -n_lead + 5:
-                    ringing = max(ringing, abs(last[2] - 2.0 * last[1] + last[0]))
+                if k >= -n_lead + 5:
+                    ringing = max(ringing, second_difference(last))
                 if record and k >= 0:
                     ts.append(t + h)
                     rel.append(b - xb)

@@ -312,21 +312,8 @@ const BODY_X: &[Vr] = body_dependencies!(AirshipX);
 const BODY_Y: &[Vr] = body_dependencies!(AirshipY);
 const BODY_Z: &[Vr] = body_dependencies!();
 const BODY_VELOCITY: &[Vr] = body_dependencies!(WinchRate);
-const ALL_INPUTS: &[Vr] = &[
-    Vr::AirshipX,
-    Vr::AirshipY,
-    Vr::AirshipZ,
-    Vr::AirshipVx,
-    Vr::AirshipVy,
-    Vr::AirshipVz,
-    Vr::AirshipAx,
-    Vr::AirshipAy,
-    Vr::AirshipAz,
-    Vr::WindVx,
-    Vr::WindVy,
-    Vr::WindVz,
-    Vr::WinchRate,
-];
+/// Every input (the top force and the tensions depend on each at once).
+const ALL_INPUTS: &[Vr] = body_dependencies!(AirshipX, AirshipY, WinchRate);
 
 /// Input bounds: far beyond any airship, tight enough that link vectors of centimetres keep
 /// their precision as differences of absolute positions (ulp(1e7 m) = 2e-9 m).

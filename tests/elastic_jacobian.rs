@@ -199,8 +199,7 @@ impl<const D: usize> Case<D> {
         let y = self.y.clone();
         let _ = self.f(&y);
         let m = y.len() / 2;
-        self.chain
-            .linearize(&self.att, &self.wind, &y[..m], &y[m..]);
+        self.chain.linearize(&self.att, &self.wind, &y[m..]);
         self.chain.factor(beta)
     }
 
@@ -618,7 +617,7 @@ fn factor_reports_singular_pivots() {
     let vel = [0.0; 3];
     let mut acc = [0.0; 3];
     chain.evaluate(&att, &Vector::<3>::zeros(), &pos, &vel, &mut acc);
-    chain.linearize(&att, &Vector::<3>::zeros(), &pos, &vel);
+    chain.linearize(&att, &Vector::<3>::zeros(), &vel);
     assert!(
         !chain.factor(0.1),
         "massless slack node: factor should fail"

@@ -143,11 +143,11 @@ impl<const D: usize> NodeModel<D> for ElasticChain<D> {
         &mut self,
         att: &Attachment<D>,
         wind: &Vector<D>,
-        pos: &[f64],
+        _pos: &[f64],
         vel: &[f64],
         _acc: &[f64],
     ) {
-        ElasticChain::linearize(self, att, wind, pos, vel)
+        ElasticChain::linearize(self, att, wind, vel)
     }
     fn factor(&mut self, beta: f64) -> bool {
         ElasticChain::factor(self, beta)

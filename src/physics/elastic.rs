@@ -202,11 +202,6 @@ impl<const D: usize> ElasticChain<D> {
         &self.ws.tension
     }
 
-    /// Stretched segment lengths of the last evaluation, m.
-    pub fn stretched(&self) -> &[f64] {
-        &self.ws.len
-    }
-
     /// Tension of segment `k` (0-based) for the vector `d` (m) from its upper to its lower
     /// node, their relative velocity `w` (m/s) and the unstretched length `l0` (m) changing
     /// at `l0_rate` (m/s): (tension N, unit vector, length m, engaged).
@@ -311,7 +306,7 @@ impl<const D: usize> ElasticChain<D> {
     }
 
     /// Captures the force Jacobians at the last evaluation (same arguments).
-    pub fn linearize(&mut self, att: &Attachment<D>, wind: &Vector<D>, pos: &[f64], vel: &[f64]) {
+    pub fn linearize(&mut self, att: &Attachment<D>, wind: &Vector<D>, vel: &[f64]) {
         let n = self.links();
         let p = self.props;
         let law = DragLaw::of(&p);
@@ -355,7 +350,6 @@ impl<const D: usize> ElasticChain<D> {
         if self.top_rate > 0.0 {
             self.ws.damping[0] += eye * (0.5 * p.linear_density * self.top_rate);
         }
-        let _ = pos;
     }
 
     /// Factors M - beta C - beta^2 K of the last [`ElasticChain::linearize`] (beta in s);
