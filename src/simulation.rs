@@ -28,7 +28,7 @@ impl Simulation {
     /// Builds the chain and its initial state at `start_time` (s) under `inputs`.
     pub fn new(params: Parameters, inputs: Inputs, start_time: f64) -> Result<Self, ModelError> {
         params.check_consistency()?;
-        let model = model::build(&params, &inputs)?;
+        let mut model = model::build(&params, &inputs)?;
         let winch = Winch {
             nominal: params.length / params.segments as f64,
             min_length: params.min_length,
@@ -39,6 +39,7 @@ impl Simulation {
             remesh_jump: 0.0,
             notices: Vec::new(),
         };
+        model.check_envelope(&params, &inputs, &winch)?;
         Ok(Simulation {
             params,
             model,

@@ -580,6 +580,49 @@ fn static_hang_top_force_equals_total_weight() {
     println!("static hang top force rel err: spatial {e3:.2e}, planar {e2:.2e}");
 }
 
+/// Issue 10, class 2: a body many orders heavier than the nodes. The link matrix
+/// J M^-1 J^T has condition about n M / m there (the top tension was 1.3e-4 off the weight at
+/// M / m = 1.8e12 with 1000 links); the articulated-body recursion only adds masses along the
+/// chain. Hanging at rest, every link's tension equals the weight below it and every node
+/// stays at rest, to round-off of sums of n terms, at mass ratios from 1e2 to 1e14.
+#[test]
+fn issue_10_static_hang_holds_at_extreme_body_to_node_mass_ratios() {
+    let mut worst: f64 = 0.0;
+    for n in [2usize, 100, 1000, 3000] {
+        for ratio in [1e2, 1e6, 1e10, 1e14] {
+            let l = 550.0 / n as f64;
+            let body = 1e5;
+            let mu = body / ratio / l;
+            let lengths = vec![l; n];
+            let mut chain = Chain::<3>::new(draggy(mu, body, Atmosphere::Isa), lengths);
+            let att = Attachment::at_rest(Vector::<3>::new(0.0, 0.0, 3000.0));
+            let mut pos = vec![0.0; 3 * n];
+            let mut vel = vec![0.0; 3 * n];
+            equilibrium::hanging(&chain, &att, &mut pos, &mut vel);
+            let mut acc = vec![0.0; 3 * n];
+            chain.evaluate(&att, &Vector::<3>::zeros(), &pos, &vel, &mut acc);
+            let masses = chain.masses().to_vec();
+            for (k, t) in chain.tensions().iter().enumerate() {
+                let below: f64 = masses[k + 1..].iter().sum();
+                let err = (t - G * below).abs() / (G * below);
+                // n eps: each tension sums up to n masses.
+                assert!(
+                    err < 4.0 * n as f64 * f64::EPSILON,
+                    "n = {n}, M/m = {ratio:e}: link {k} tension {t} vs weight below {}",
+                    G * below
+                );
+                worst = worst.max(err);
+            }
+            let accel = acc.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+            assert!(
+                accel < 1e-9 * G,
+                "n = {n}, M/m = {ratio:e}: the hanging chain accelerates, |a| = {accel:e}"
+            );
+        }
+    }
+    println!("extreme mass ratios: worst tension error {worst:.2e}");
+}
+
 // ---------------------------------------------------------------------------------------------
 // 3. Pendulum
 // ---------------------------------------------------------------------------------------------

@@ -12,10 +12,11 @@ use tether::simulation::{Inputs, Simulation};
 
 /// FNV-1a over the bit patterns of every output and node position at every communication
 /// point: any change in any bit changes the digest.
-struct Digest(u64);
+struct Digest(u64, Vec<f64>);
 
 impl Digest {
     fn add(&mut self, x: f64) {
+        self.1.push(x);
         for b in x.to_bits().to_le_bytes() {
             self.0 ^= b as u64;
             self.0 = self.0.wrapping_mul(0x100000001b3);
@@ -23,7 +24,15 @@ impl Digest {
     }
 }
 
-fn run(params: Parameters, wind: f64, rate: f64, jump: bool, steps: usize, h: f64) -> u64 {
+fn run(
+    name: &str,
+    params: Parameters,
+    wind: f64,
+    rate: f64,
+    jump: bool,
+    steps: usize,
+    h: f64,
+) -> u64 {
     let mut inputs = Inputs {
         position: Vector3::new(0.0, 0.0, 3000.0),
         velocity: Vector3::new(2.0, 0.5, 0.0),
@@ -32,7 +41,7 @@ fn run(params: Parameters, wind: f64, rate: f64, jump: bool, steps: usize, h: f6
         winch_rate: rate,
     };
     let mut sim = Simulation::new(params, inputs, 0.0).expect("initializes");
-    let mut d = Digest(0xcbf29ce484222325);
+    let mut d = Digest(0xcbf29ce484222325, Vec::new());
     for k in 0..steps {
         let t = k as f64 * h;
         // A circling attachment: position, velocity and acceleration consistent.
@@ -64,6 +73,12 @@ fn run(params: Parameters, wind: f64, rate: f64, jump: bool, steps: usize, h: f6
         }
         d.add(sim.stats().evaluations as f64);
     }
+    if let Ok(dir) = std::env::var("DUMP") {
+        // Every number behind the digest, one per line, to measure a re-recording's change.
+        let name = format!("{dir}/{}.txt", name.replace(' ', "_"));
+        let text: Vec<String> = d.1.iter().map(|x| format!("{x:e}")).collect();
+        std::fs::write(name, text.join("\n")).expect("DUMP directory is writable");
+    }
     d.0
 }
 
@@ -73,10 +88,14 @@ fn scenes() -> Vec<(&'static str, u64)> {
         ..Parameters::default()
     };
     vec![
-        ("spatial isa auto", run(base, 5.0, 0.0, false, 40, 0.1)),
+        (
+            "spatial isa auto",
+            run("spatial isa auto", base, 5.0, 0.0, false, 40, 0.1),
+        ),
         (
             "planar constant explicit",
             run(
+                "planar constant explicit",
                 Parameters {
                     planar: true,
                     atmosphere: AtmosphereKind::Constant,
@@ -93,6 +112,7 @@ fn scenes() -> Vec<(&'static str, u64)> {
         (
             "spatial implicit loose hanging",
             run(
+                "spatial implicit loose hanging",
                 Parameters {
                     method: SolverMethod::Implicit,
                     tolerance: 1e-4,
@@ -106,23 +126,39 @@ fn scenes() -> Vec<(&'static str, u64)> {
                 0.1,
             ),
         ),
-        ("payout splits", run(base, 4.0, 6.0, false, 40, 0.1)),
-        ("reel-in merges", run(base, 4.0, -8.0, false, 40, 0.1)),
-        ("input jump", run(base, 5.0, 0.0, true, 20, 0.1)),
+        (
+            "payout splits",
+            run("payout splits", base, 4.0, 6.0, false, 40, 0.1),
+        ),
+        (
+            "reel-in merges",
+            run("reel-in merges", base, 4.0, -8.0, false, 40, 0.1),
+        ),
+        (
+            "input jump",
+            run("input jump", base, 5.0, 0.0, true, 20, 0.1),
+        ),
     ]
 }
 
 /// Digests of the rigid level (see the module comment). Recorded at commit d64f4d0 and kept
 /// through the seam refactor; recorded again when the integrators moved to time since the
 /// communication point (issue 10, a Unix-time clock), which changed these scenes' outputs by
-/// round-off only: at most 9.3e-11 m and 4.4e-13 relative against d64f4d0's own numbers.
+/// round-off only: at most 9.3e-11 m and 4.4e-13 relative against d64f4d0's own numbers;
+/// and again when the tensions moved from the link matrix to the articulated-body recursion
+/// (issue 10, large body-to-node mass ratios): at most 9.6e-11 m, 7.9e-12 relative, the same
+/// evaluation counts (`DUMP=dir` writes every number behind each digest, to measure that);
+/// the same commit gave the implicit steps the drag's turn with the link direction (the
+/// stiff load of short segments) and eliminated their linear systems from the body up, which
+/// moved the implicit and auto scenes within their tolerance: at most 6.5e-7 m (8e-8
+/// relative) at tolerances 1e-6 and 1e-4; the explicit scene stayed at round-off.
 const RECORDED: &[(&str, u64)] = &[
-    ("spatial isa auto", 0x7ca1ad437fff4f8b),
-    ("planar constant explicit", 0xd8b1193e952f565c),
-    ("spatial implicit loose hanging", 0xcee3600a71900fff),
-    ("payout splits", 0x038d2b7a3f9cfd90),
-    ("reel-in merges", 0xe30f79489b3f4777),
-    ("input jump", 0x3426e07f575a57e6),
+    ("spatial isa auto", 0x9d39165e48938526),
+    ("planar constant explicit", 0xa1f34974480f3a97),
+    ("spatial implicit loose hanging", 0xe52a1c7314b3557c),
+    ("payout splits", 0x5e216a89c3b39258),
+    ("reel-in merges", 0xcd501ed04283ae3d),
+    ("input jump", 0xaf6f35e36f2d26f7),
 ];
 
 #[test]

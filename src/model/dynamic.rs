@@ -19,6 +19,21 @@ use crate::params::Parameters;
 use crate::payout::{Event, Winch};
 use crate::physics::chain::{Attachment, ChainProperties, Vector, node};
 
+/// Largest body-to-node mass ratio (body.mass over the lightest free node) a dynamic level
+/// accepts. Measured (issue 10) on the hover circle in a 5 m/s wind against the explicit
+/// integrator at 1e-10: up to 1.8e8 the rigid level stays within its tolerance at about ten
+/// times a nominal step's cost; at 1.8e9 the error reached 8 times the tolerance and the cost
+/// 200 times, at 1.8e10 over 1000 times, and at 1.8e11 steps ran for minutes.
+pub const MAX_MASS_RATIO: f64 = 1e8;
+
+/// Largest angular frequency of the chain's fastest transverse mode (tension over node mass
+/// and segment length) at the initial state a dynamic level accepts, rad/s. (The elastic
+/// level's axial modes are stiffer still and are not bounded: its implicit steps use their
+/// exact linearization.) Measured as [`MAX_MASS_RATIO`] was: right at 3.6e5 rad/s (0.1 m of tether
+/// in 100 segments), doSteps of seconds at 1.2e6 and of minutes at 3.6e6 (1 cm in 100); the
+/// limit leaves a factor of 3.6 below the last case verified.
+pub const MAX_FREQUENCY: f64 = 1e5;
+
 /// The node dynamics of one dynamic tether level, in `D` dimensions (2 planar, 3 spatial).
 ///
 /// The state lives outside, as flat slices: positions (m) and velocities (m/s) of nodes 1..n,
@@ -97,6 +112,9 @@ pub trait NodeModel<const D: usize>: Clone + std::fmt::Debug + Send + 'static {
     fn solve_linear(&mut self, pos: &mut [f64], vel: &mut [f64]);
     /// Largest step (s) the explicit integrator may take from the last evaluation.
     fn max_step(&self) -> f64;
+    /// Bound on the highest transverse angular frequency at the last evaluation, rad/s (see
+    /// [`crate::physics::chain::transverse_frequency`]).
+    fn transverse_frequency(&self) -> f64;
     /// Moves the state onto the level's constraints (a rigid chain's lengths); returns the
     /// relative error found before (0 for a level without constraints).
     fn project(&mut self, att: &Attachment<D>, pos: &mut [f64], vel: &mut [f64]) -> f64;
@@ -398,6 +416,50 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             drift,
             anchor: Anchor::at(&att, 0.0),
         })
+    }
+
+    /// Refuses a chain outside the validated envelope (see [`MAX_MASS_RATIO`] and
+    /// [`MAX_FREQUENCY`]), judged on the initial state, with the quantity, its value, the limit
+    /// and what to change.
+    fn check_envelope(
+        &mut self,
+        params: &Parameters,
+        inputs: &Inputs,
+        winch: &Winch,
+    ) -> Result<(), ModelError> {
+        let n = self.chain.links();
+        if n > 1 {
+            let lightest = self.chain.masses()[1..n]
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
+            let ratio = params.body_mass / lightest;
+            if ratio > MAX_MASS_RATIO {
+                return Err(ModelError::InconsistentParameters(format!(
+                    "body.mass / node mass = {ratio:.3e} exceeds the validated limit {:.0e} \
+                     (body.mass = {} kg over the lightest node's {lightest:.3e} kg, which is \
+                     tether.linear_density * tether.length / tether.segments): use fewer \
+                     segments or model.tether = 3 (quasi-static)",
+                    MAX_MASS_RATIO, params.body_mass
+                )));
+            }
+        }
+        let _ = self.outputs(inputs, winch);
+        let omega = self.chain.transverse_frequency();
+        if omega > MAX_FREQUENCY {
+            return Err(ModelError::InconsistentParameters(format!(
+                "the chain's fastest transverse mode, {omega:.3e} rad/s at the initial state, exceeds the \
+                 validated limit {MAX_FREQUENCY:.0e} rad/s (it grows as sqrt(tension / (node \
+                 mass * segment length)): segments of {:.3e} m are too short for this load; use \
+                 fewer segments or model.tether = 3 (quasi-static)",
+                self.chain
+                    .lengths()
+                    .iter()
+                    .copied()
+                    .fold(f64::INFINITY, f64::min)
+            )));
+        }
+        Ok(())
     }
 
     fn outputs(&mut self, inputs: &Inputs, winch: &Winch) -> Outputs {
@@ -742,6 +804,14 @@ impl<const D: usize, C: NodeModel<D>> TetherModel for Engine<D, C> {
     }
     fn clone_box(&self) -> Box<dyn TetherModel> {
         Box::new(self.clone())
+    }
+    fn check_envelope(
+        &mut self,
+        params: &Parameters,
+        inputs: &Inputs,
+        winch: &Winch,
+    ) -> Result<(), ModelError> {
+        Engine::check_envelope(self, params, inputs, winch)
     }
 }
 

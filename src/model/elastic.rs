@@ -158,6 +158,9 @@ impl<const D: usize> NodeModel<D> for ElasticChain<D> {
     fn max_step(&self) -> f64 {
         ElasticChain::max_step(self)
     }
+    fn transverse_frequency(&self) -> f64 {
+        ElasticChain::transverse_frequency(self)
+    }
     fn project(&mut self, _att: &Attachment<D>, _pos: &mut [f64], _vel: &mut [f64]) -> f64 {
         0.0
     }

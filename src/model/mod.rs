@@ -65,6 +65,16 @@ pub trait TetherModel: std::fmt::Debug + Send {
     fn encode(&self, w: &mut ByteWriter);
     /// A boxed copy (FMU states hold copies).
     fn clone_box(&self) -> Box<dyn TetherModel>;
+    /// Refuses, at initialization, a scene outside the level's validated envelope, naming the
+    /// quantity, its value and the limit (the default: every scene is inside).
+    fn check_envelope(
+        &mut self,
+        _params: &Parameters,
+        _inputs: &Inputs,
+        _winch: &Winch,
+    ) -> Result<(), ModelError> {
+        Ok(())
+    }
 }
 
 impl Clone for Box<dyn TetherModel> {

@@ -112,6 +112,9 @@ impl<const D: usize> NodeModel<D> for Chain<D> {
     fn max_step(&self) -> f64 {
         STABLE_OMEGA_H / self.max_frequency()
     }
+    fn transverse_frequency(&self) -> f64 {
+        self.max_frequency()
+    }
     fn project(&mut self, att: &Attachment<D>, pos: &mut [f64], vel: &mut [f64]) -> f64 {
         Chain::project(self, att, pos, vel)
     }

@@ -106,6 +106,10 @@ struct Workspace<const D: usize> {
     rho: Vec<f64>,
     /// Link tensions T_1..T_n, N (negative: the rigid link pushes).
     tension: Vec<f64>,
+    /// Articulated axial mass A_k of each link's lower end with the chain below it, kg.
+    axial: Vec<f64>,
+    /// Bias tension B_k of each link (its tension were the upper node held still), N.
+    bias: Vec<f64>,
     solver: LinkSolver,
     /// The linearization for implicit steps (see [`Chain::linearize`]).
     lin: Linearization<D>,
@@ -118,8 +122,41 @@ impl<const D: usize> Workspace<D> {
             force: vec![Vector::zeros(); n + 1],
             rho: vec![0.0; n + 1],
             tension: vec![0.0; n],
+            axial: vec![0.0; n],
+            bias: vec![0.0; n],
             solver: LinkSolver::new(n),
             lin: Linearization::new(n),
+        }
+    }
+}
+
+/// One free node seen from its parent link in the articulated-body recursion: the link's
+/// direction split along and across the child link's direction, the node's force split the
+/// same way, and the node's mass plus the child's articulated axial mass.
+struct ArticulatedNode<const D: usize> {
+    /// e_k . e_(k+1).
+    cos: f64,
+    /// The part of e_k across e_(k+1).
+    across: Vector<D>,
+    /// The node force along e_(k+1), N.
+    f_along: f64,
+    /// The node force across e_(k+1), N.
+    f_across: Vector<D>,
+    /// m_k + A_(k+1), kg.
+    sum: f64,
+}
+
+impl<const D: usize> ArticulatedNode<D> {
+    #[inline]
+    fn new(e: &Vector<D>, child: &Vector<D>, f: &Vector<D>, m: f64, child_axial: f64) -> Self {
+        let cos = e.dot(child);
+        let f_along = f.dot(child);
+        ArticulatedNode {
+            cos,
+            across: e - child * cos,
+            f_along,
+            f_across: f - child * f_along,
+            sum: m + child_axial,
         }
     }
 }
@@ -136,6 +173,23 @@ pub fn lumped_mass(props: &ChainProperties, lengths: &[f64], i: usize) -> f64 {
         _ if i == n => half(n - 1) + props.body_mass,
         _ => half(i - 1) + half(i),
     }
+}
+
+/// Gershgorin's bound on the highest transverse angular frequency of a chain, rad/s: on
+/// M^-1 K for the transverse (geometric) stiffness K, T_k / l_k per segment,
+/// omega^2 <= max_i 2 (|T_i| / l_i + |T_(i+1)| / l_(i+1)) / m_i, from the segment tensions
+/// (N), lengths (m) and node masses m_0..m_n (kg). Exact for a uniform chain (4 T / (m l)).
+pub fn transverse_frequency(tensions: &[f64], lengths: &[f64], masses: &[f64]) -> f64 {
+    let n = tensions.len();
+    let mut worst: f64 = 0.0;
+    for i in 1..=n {
+        let mut k = tensions[i - 1].abs() / lengths[i - 1];
+        if i < n {
+            k += tensions[i].abs() / lengths[i];
+        }
+        worst = worst.max(2.0 * k / masses[i]);
+    }
+    worst.sqrt()
 }
 
 /// Flat positions and velocities with a new node 1 at `r` (m) moving at `v` (m/s) put before
@@ -350,11 +404,8 @@ impl<const D: usize> Chain<D> {
     /// acceleration a_0 as dF/da_0 = -(m_ax e_1 e_1^T + m_0 I): a rigid link passes the axial
     /// part of an acceleration on to the whole chain at once, the transverse part only to node 0.
     pub fn axial_apparent_mass(&mut self) -> f64 {
-        let mut unit = vec![0.0; self.links()];
-        unit[0] = 1.0;
-        let Workspace { e, solver, .. } = &mut self.ws;
-        solver.solve(e, &self.inv_mass, &mut unit);
-        unit[0]
+        // The articulated axial mass of link 1: dT_1 / d(e_1 . a_0) = -A_1.
+        self.ws.axial[0]
     }
 
     /// Computes the external node forces for the given state into the workspace.
@@ -405,8 +456,18 @@ impl<const D: usize> Chain<D> {
     /// Evaluates the dynamics: node accelerations (m/s^2) into `acc` (flat, `D * n`), and the
     /// link tensions and node forces into the workspace.
     ///
-    /// The tensions solve one tridiagonal row per link, from the twice-differentiated length
-    /// constraint e_k . (a_k - a_{k-1}) = (l'_k^2 + l_k l''_k - |v_k - v_{k-1}|^2) / l_k.
+    /// The link constraints, twice differentiated, are e_k . (a_k - a_{k-1}) = c_k with
+    /// c_k = (l'_k^2 + l_k l''_k - |v_k - v_{k-1}|^2) / l_k. They are solved by the
+    /// articulated-body recursion (Featherstone's, for a chain of point masses), not through
+    /// the link matrix J M^-1 J^T: that matrix's condition number grows as n M / m (body mass
+    /// over node mass), which at M / m = 1e12 left the top tension 1e-4 off the weight,
+    /// while the recursion only ever adds masses and forces along the chain. From the body
+    /// up, node i with everything below it has the articulated inertia
+    /// I_i = m_i I + A_(i+1) e_(i+1) e_(i+1)^T and bias force p_i = F_i + B_(i+1) e_(i+1), and
+    /// answers a pull along e_i as a point of mass A_i = 1 / (e_i . I_i^-1 e_i), with bias
+    /// tension B_i = A_i (e_i . I_i^-1 p_i - c_k). Down from the attachment, each tension is
+    /// T_i = B_i - A_i e_i . a_(i-1) and a_i = I_i^-1 (p_i - T_i e_i). I_i^-1 is applied
+    /// split along and across e_(i+1): x_across / m_i + e_(i+1) x_along / (m_i + A_(i+1)).
     pub fn evaluate(
         &mut self,
         att: &Attachment<D>,
@@ -425,40 +486,73 @@ impl<const D: usize> Chain<D> {
             let flux = 0.5 * self.props.linear_density * self.top_rate;
             self.ws.force[1] += (v_exit - node::<D>(vel, 0)) * flux;
         }
-        // Free accelerations (without link forces) go into `acc`; rhs into `tension`.
-        let mut a_prev = att.acceleration;
+        // Constraint terms c_k = e_k . (a_k - a_(k-1)) of each link, into `tension` for now.
         let mut v_prev = att.velocity;
         for k in 0..n {
-            let a_free = self.ws.force[k + 1] * self.inv_mass[k + 1];
             let v = node::<D>(vel, k);
-            let dv = v - v_prev;
             let (rate, accel) = if k == 0 {
                 (self.top_rate, self.top_accel)
             } else {
                 (0.0, 0.0)
             };
-            let c = (rate * rate + self.lengths[k] * accel - dv.norm_squared()) / self.lengths[k];
-            self.ws.tension[k] = c - self.ws.e[k].dot(&(a_free - a_prev));
-            put(acc, k, &a_free);
-            a_prev = a_free;
+            let dv = v - v_prev;
+            self.ws.tension[k] =
+                (rate * rate + self.lengths[k] * accel - dv.norm_squared()) / self.lengths[k];
             v_prev = v;
         }
         let Workspace {
-            e, tension, solver, ..
+            e,
+            force,
+            tension,
+            axial,
+            bias,
+            ..
         } = &mut self.ws;
-        solver.solve(e, &self.inv_mass, tension);
-        // tension holds lambda = -T; apply the link forces and flip the sign.
-        for k in 0..n {
-            let mut f = -e[k] * tension[k];
-            if k + 1 < n {
-                f += e[k + 1] * tension[k + 1];
-            }
-            let a = node::<D>(acc, k) - f * self.inv_mass[k + 1];
-            put(acc, k, &a);
+        // Articulated-body recursion from the body up (see `Chain::evaluate`'s doc): node i
+        // with the chain below it answers a force along e_i as a point of mass
+        // axial[i-1] = 1 / (e_i . I_i^-1 e_i), I_i = m_i I + axial[i] e_(i+1) e_(i+1)^T.
+        for k in (0..n).rev() {
+            let (m, f) = (self.mass[k + 1], force[k + 1]);
+            let (s, q) = if k + 1 == n {
+                (1.0 / m, e[k].dot(&f) / m)
+            } else {
+                let ArticulatedNode {
+                    cos,
+                    across,
+                    f_along,
+                    f_across,
+                    sum,
+                } = ArticulatedNode::new(&e[k], &e[k + 1], &f, m, axial[k + 1]);
+                (
+                    across.norm_squared() / m + cos * cos / sum,
+                    across.dot(&f_across) / m + cos * (f_along + bias[k + 1]) / sum,
+                )
+            };
+            axial[k] = 1.0 / s;
+            bias[k] = axial[k] * (q - tension[k]);
         }
-        // a_i = a_free_i + w_i (lambda_i e_i - lambda_{i+1} e_{i+1}); lambda = -T.
-        for t in tension.iter_mut() {
-            *t = -*t;
+        // Down the chain again: each link's tension from its parent's acceleration.
+        let mut a_prev = att.acceleration;
+        for k in 0..n {
+            let (m, f) = (self.mass[k + 1], force[k + 1]);
+            let t = bias[k] - axial[k] * e[k].dot(&a_prev);
+            let a = if k + 1 == n {
+                (f - e[k] * t) / m
+            } else {
+                let ArticulatedNode {
+                    cos,
+                    across,
+                    f_along,
+                    f_across,
+                    sum,
+                } = ArticulatedNode::new(&e[k], &e[k + 1], &f, m, axial[k + 1]);
+                // The child's bias tension acts along e_(k+1) only, so it never enters the
+                // across part (no cancellation of the large axial forces there).
+                (f_across - across * t) / m + e[k + 1] * ((f_along + bias[k + 1] - t * cos) / sum)
+            };
+            tension[k] = t;
+            put(acc, k, &a);
+            a_prev = a;
         }
     }
 
@@ -493,16 +587,21 @@ impl<const D: usize> Chain<D> {
             let along = ek * ek.transpose();
             // Transverse projector: the geometric stiffness, the link row and the drag use it.
             let proj = eye - along;
-            let mut dm = Matrix::<D>::zeros();
+            let (mut dm, mut turn) = (Matrix::<D>::zeros(), Matrix::<D>::zeros());
             if drag {
-                let rho_l = 0.5 * (rho[k] + rho[k + 1]) * self.lengths[k];
-                dm = law.segment_derivative(&ek, &(wind - (v0 + v) * 0.5), rho_l);
+                let l = self.lengths[k];
+                let rho_l = 0.5 * (rho[k] + rho[k + 1]) * l;
+                let v_rel = wind - (v0 + v) * 0.5;
+                dm = law.segment_derivative(&ek, &v_rel, rho_l);
+                turn = law.segment_direction_derivative(&ek, &v_rel, rho_l, l) * 0.5;
             }
+            let stiffness = proj * (tension[k] / self.lengths[k]);
             lin.links[k] = LinkData {
                 d: r - r0,
                 w: v - v0,
                 da: proj * (a - a0),
-                stiffness: proj * (tension[k] / self.lengths[k]),
+                below: turn - stiffness,
+                above: turn + stiffness,
                 drag: dm,
             };
             lin.mass[k] = self.mass[k + 1];
@@ -533,16 +632,7 @@ impl<const D: usize> Chain<D> {
     /// K (T_k / l_k per link), omega^2 <= max_i 2 w_i (|T_i| / l_i + |T_(i+1)| / l_(i+1)).
     /// It is exact for a uniform chain (4 T / (m l)).
     pub fn max_frequency(&self) -> f64 {
-        let n = self.links();
-        let mut worst: f64 = 0.0;
-        for i in 1..=n {
-            let mut k = self.ws.tension[i - 1].abs() / self.lengths[i - 1];
-            if i < n {
-                k += self.ws.tension[i].abs() / self.lengths[i];
-            }
-            worst = worst.max(2.0 * self.inv_mass[i] * k);
-        }
-        worst.sqrt()
+        transverse_frequency(&self.ws.tension, &self.lengths, &self.mass)
     }
 
     /// Smallest link tension of the last evaluation, N.

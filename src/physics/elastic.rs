@@ -33,7 +33,10 @@
 use nalgebra::SMatrix;
 
 use super::atmosphere::isa_densities;
-use super::chain::{Attachment, ChainProperties, Vector, lumped_mass, node, up, with_new_top_node};
+use super::chain::{
+    Attachment, ChainProperties, Vector, lumped_mass, node, transverse_frequency, up,
+    with_new_top_node,
+};
 use super::loads::{DragLaw, body_drag, body_drag_derivative};
 
 type Matrix<const D: usize> = SMatrix<f64, D, D>;
@@ -432,6 +435,12 @@ impl<const D: usize> ElasticChain<D> {
         for (p, v) in pos.iter_mut().zip(vel.iter()) {
             *p += beta * v;
         }
+    }
+
+    /// Bound on the highest transverse angular frequency at the last evaluation, rad/s (the
+    /// tensions over the stretched lengths; see [`transverse_frequency`]).
+    pub fn transverse_frequency(&self) -> f64 {
+        transverse_frequency(&self.ws.tension, &self.ws.len, &self.mass)
     }
 
     /// Largest step the explicit integrator may take (s): 0.9 / omega_max for the axial and

@@ -45,23 +45,13 @@ impl<const D: usize> Block<D> {
         }
     }
 
-    /// self * q for a self of the lower-block form (a = 0, b = 0).
-    fn mul_lower(&self, q: &Block<D>) -> Block<D> {
+    /// self * q.
+    fn mul(&self, q: &Block<D>) -> Block<D> {
         Block {
-            a: self.c.dot(&q.b),
-            c: q.k.transpose() * self.c,
-            b: self.k * q.b,
-            k: self.k * q.k,
-        }
-    }
-
-    /// self * u for a u of the upper-block form (a = 0, c = 0).
-    fn mul_upper(&self, u: &Block<D>) -> Block<D> {
-        Block {
-            a: self.c.dot(&u.b),
-            c: u.k.transpose() * self.c,
-            b: self.k * u.b,
-            k: self.k * u.k,
+            a: self.a * q.a + self.c.dot(&q.b),
+            c: q.c * self.a + q.k.transpose() * self.c,
+            b: self.b * q.a + self.k * q.b,
+            k: self.b * q.c.transpose() + self.k * q.k,
         }
     }
 
@@ -114,8 +104,13 @@ pub struct LinkData<const D: usize> {
     pub w: Vector<D>,
     /// Transverse part of the relative acceleration, P_k (a_k - a_(k-1)), m/s^2.
     pub da: Vector<D>,
-    /// Geometric stiffness T_k (I - e_k e_k^T) / l_k, N/m.
-    pub stiffness: Matrix<D>,
+    /// d F_k / d d_k: how the force on the link's lower node (node k) follows the link
+    /// vector, N/m. The geometric stiffness -T_k P_k / l_k, plus half the drag's turn with
+    /// the link (see [`crate::physics::loads::DragLaw::segment_direction_derivative`]).
+    pub below: Matrix<D>,
+    /// d F_(k-1) / d d_k: the same for the link's upper node, N/m (+T_k P_k / l_k plus the
+    /// other half of the drag's turn).
+    pub above: Matrix<D>,
     /// Derivative of the link's drag force with respect to the relative air velocity at its
     /// middle, N/(m/s) (symmetric, positive semi-definite).
     pub drag: Matrix<D>,
@@ -128,7 +123,8 @@ impl<const D: usize> LinkData<D> {
             d: Vector::zeros(),
             w: Vector::zeros(),
             da: Vector::zeros(),
-            stiffness: Matrix::zeros(),
+            below: Matrix::zeros(),
+            above: Matrix::zeros(),
             drag: Matrix::zeros(),
         }
     }
@@ -145,9 +141,9 @@ pub struct Linearization<const D: usize> {
     /// thrust on the first (d F_i / d v_i = -damping_i).
     pub damping: Vec<Matrix<D>>,
     beta: f64,
-    lower: Vec<Block<D>>,
+    upper: Vec<Block<D>>,
     inv: Vec<Block<D>>,
-    /// inv_i * U_i, for the back substitution.
+    /// inv_i * L_i, for the forward substitution.
     x: Vec<Block<D>>,
     q: Vec<(f64, Vector<D>)>,
 }
@@ -164,7 +160,7 @@ impl<const D: usize> Linearization<D> {
             mass: vec![1.0; n],
             damping: vec![Matrix::zeros(); n],
             beta: 0.0,
-            lower: vec![Block::zero(); n],
+            upper: vec![Block::zero(); n],
             inv: vec![Block::zero(); n],
             x: vec![Block::zero(); n],
             q: vec![(0.0, Vector::zeros()); n],
@@ -183,16 +179,16 @@ impl<const D: usize> Linearization<D> {
         let here = &self.links[i];
         let g = here.d + here.w * (2.0 * beta) + here.da * b2;
         let eye = Matrix::<D>::identity();
-        let mut k = eye * self.mass[i]
-            + here.stiffness * b2
+        // Row i's entries are -beta^2 dF_i/dr_j (positions) and -beta dF_i/dv_j (velocities).
+        let mut k = eye * self.mass[i] - here.below * b2
             + here.drag * (0.25 * beta)
             + self.damping[i] * beta;
         let mut upper = Block::zero();
         if i + 1 < n {
             let next = &self.links[i + 1];
-            k += next.stiffness * b2 + next.drag * (0.25 * beta);
+            k += next.above * b2 + next.drag * (0.25 * beta);
             upper.b = -next.d;
-            upper.k = next.stiffness * (-b2) + next.drag * (0.25 * beta);
+            upper.k = next.above * (-b2) + next.drag * (0.25 * beta);
         }
         let diag = Block {
             a: 0.0,
@@ -204,24 +200,30 @@ impl<const D: usize> Linearization<D> {
             a: 0.0,
             c: -g,
             b: Vector::zeros(),
-            k: here.stiffness * (-b2) + here.drag * (0.25 * beta),
+            k: here.below * b2 + here.drag * (0.25 * beta),
         };
         (lower, diag, upper)
     }
 
     /// Factors W = I - beta J for step scale `beta` = gamma h (s).
+    ///
+    /// The elimination runs from the body up, as the articulated-body recursion of
+    /// `Chain::evaluate` does: each block's Schur complement then adds the chain below to the
+    /// node above (masses along the chain only grow), where elimination from the attachment
+    /// down would subtract nearly equal quantities whenever the body outweighs the nodes by
+    /// many orders (the link matrix's condition n M / m).
     pub fn factor(&mut self, beta: f64) -> Result<(), Singular> {
         let n = self.links();
         self.beta = beta;
-        for i in 0..n {
+        for i in (0..n).rev() {
             let (lower, mut diag, upper) = self.rows(i, beta);
-            if i > 0 {
-                diag = diag.sub(&lower.mul_lower(&self.x[i - 1]));
+            if i + 1 < n {
+                diag = diag.sub(&upper.mul(&self.x[i + 1]));
             }
             let inv = diag.inverse().ok_or(Singular)?;
-            self.x[i] = inv.mul_upper(&upper);
+            self.x[i] = inv.mul(&lower);
             self.inv[i] = inv;
-            self.lower[i] = lower;
+            self.upper[i] = upper;
         }
         Ok(())
     }
@@ -232,43 +234,44 @@ impl<const D: usize> Linearization<D> {
         let n = self.links();
         let beta = self.beta;
         let get = |flat: &[f64], i: usize| Vector::<D>::from_column_slice(&flat[D * i..D * i + D]);
-        // Right-hand sides of the link row and the node rows; link i's stiffness term
-        // K_i (r_i - r_(i-1)) enters node rows i-1 and i, so it is computed once.
+        // Right-hand sides of the link row and the node rows: node row i takes
+        // beta (dF_i/dd_i dr_i + dF_i/dd_(i+1) dr_(i+1)) of the position part.
         let mut prev_r = Vector::<D>::zeros();
         let mut prev_v = Vector::<D>::zeros();
-        let mut k_dr = self.links[0].stiffness * get(pos, 0) * beta;
         for i in 0..n {
             let (r, v) = (get(pos, i), get(vel, i));
             let link = &self.links[i];
-            let s = link.d.dot(&(v - prev_v)) - beta * link.da.dot(&(r - prev_r));
-            let mut node = v * self.mass[i] - k_dr;
+            let dr = r - prev_r;
+            let s = link.d.dot(&(v - prev_v)) - beta * link.da.dot(&dr);
+            let mut node = v * self.mass[i] + link.below * dr * beta;
             if i + 1 < n {
-                let next = &self.links[i + 1];
-                k_dr = next.stiffness * (get(pos, i + 1) - r) * beta;
-                node += k_dr;
+                node += self.links[i + 1].above * (get(pos, i + 1) - r) * beta;
             }
-            // Forward elimination: q_i = inv_i (y_i - L_i q_(i-1)), with L_i = [[0, c^T], [0, k]].
-            let (mut ys, mut yv) = (s, node);
-            if i > 0 {
-                let (_, qv) = self.q[i - 1];
-                let lower = &self.lower[i];
-                ys -= lower.c.dot(&qv);
-                yv -= lower.k * qv;
-            }
-            self.q[i] = self.inv[i].apply(ys, &yv);
+            self.q[i] = (s, node);
             prev_r = r;
             prev_v = v;
         }
-        // Back substitution: z_i = q_i - X_i z_(i+1); then x_r = b_r + beta x_v.
-        let mut next: Option<(f64, Vector<D>)> = None;
+        // Elimination from the body up: q_i = inv_i (y_i - U_i q_(i+1)), U_i = [[0, 0], [b, k]].
         for i in (0..n).rev() {
+            let (mut ys, mut yv) = self.q[i];
+            if i + 1 < n {
+                let (qs, qv) = self.q[i + 1];
+                let (us, uv) = self.upper[i].apply(qs, &qv);
+                ys -= us;
+                yv -= uv;
+            }
+            self.q[i] = self.inv[i].apply(ys, &yv);
+        }
+        // Substitution down the chain: z_i = q_i - X_i z_(i-1); then x_r = b_r + beta x_v.
+        let mut prev: Option<(f64, Vector<D>)> = None;
+        for i in 0..n {
             let (mut zs, mut zv) = self.q[i];
-            if let Some((ns, nv)) = next {
-                let (xs, xv) = self.x[i].apply(ns, &nv);
+            if let Some((ps, pv)) = prev {
+                let (xs, xv) = self.x[i].apply(ps, &pv);
                 zs -= xs;
                 zv -= xv;
             }
-            next = Some((zs, zv));
+            prev = Some((zs, zv));
             let r = get(pos, i) + zv * beta;
             pos[D * i..D * i + D].copy_from_slice(r.as_slice());
             vel[D * i..D * i + D].copy_from_slice(zv.as_slice());
@@ -293,11 +296,19 @@ mod tests {
                 d: Vector::<D>::new(a.sin(), 0.3 * a.cos(), -1.0 - 0.1 * a),
                 w: Vector::<D>::new(0.2 * a.cos(), -0.1, 0.05 * a),
                 da: Vector::<D>::new(-0.3, 0.1 * a, 0.2),
-                stiffness: Matrix::<D>::from_fn(|r, c| {
+                // Geometric stiffness plus a non-symmetric part (the drag's turn).
+                below: Matrix::<D>::from_fn(|r, c| {
                     if r == c {
-                        10.0 + k as f64
+                        -(10.0 + k as f64)
                     } else {
-                        0.3 * (r + c) as f64
+                        0.3 * (r + c) as f64 + 0.1 * r as f64
+                    }
+                }),
+                above: Matrix::<D>::from_fn(|r, c| {
+                    if r == c {
+                        10.5 + k as f64
+                    } else {
+                        -0.2 * (r + 2 * c) as f64
                     }
                 }),
                 drag: Matrix::<D>::identity() * (0.1 + 0.02 * k as f64),
@@ -327,10 +338,12 @@ mod tests {
                 }
                 let link = lin.links[i];
                 // link i: -mu_i (r_i - r_(i-1)) - dmu_i d_i ; drag -1/4 D (v_i + v_(i-1))
+                // Entries -beta dF_i/dr_j: F_i follows d_i through `below`, d_(i+1) through
+                // `above` (d_i = r_i - r_(i-1)).
                 for c2 in 0..D {
-                    big[(row, D * i + c2)] += beta * link.stiffness[(c, c2)];
+                    big[(row, D * i + c2)] -= beta * link.below[(c, c2)];
                     if i > 0 {
-                        big[(row, D * (i - 1) + c2)] -= beta * link.stiffness[(c, c2)];
+                        big[(row, D * (i - 1) + c2)] += beta * link.below[(c, c2)];
                     }
                     big[(row, m + D * i + c2)] += 0.25 * beta * link.drag[(c, c2)];
                     if i > 0 {
@@ -341,8 +354,8 @@ mod tests {
                 if i + 1 < n {
                     let next = lin.links[i + 1];
                     for c2 in 0..D {
-                        big[(row, D * (i + 1) + c2)] -= beta * next.stiffness[(c, c2)];
-                        big[(row, D * i + c2)] += beta * next.stiffness[(c, c2)];
+                        big[(row, D * (i + 1) + c2)] -= beta * next.above[(c, c2)];
+                        big[(row, D * i + c2)] += beta * next.above[(c, c2)];
                         big[(row, m + D * i + c2)] += 0.25 * beta * next.drag[(c, c2)];
                         big[(row, m + D * (i + 1) + c2)] += 0.25 * beta * next.drag[(c, c2)];
                     }
