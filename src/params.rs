@@ -74,6 +74,11 @@ pub const DEFAULT_AXIAL_STIFFNESS: f64 = 6e5;
 /// (thousands of rad/s) come out overdamped, as numerical modes should.
 pub const DEFAULT_AXIAL_DAMPING: f64 = 3000.0;
 
+/// Default `solver.max_work`, segment evaluations per communication step: about 10 s of CPU
+/// at the 50 ns a segment evaluation takes on this project's 2-core test machine, and 200
+/// times what the paper's hover needs for a 1 s step at 2000 segments.
+pub const DEFAULT_MAX_WORK: f64 = 2e8;
+
 /// Largest accepted segment count: beyond it one evaluation's memory and time make no sense
 /// for a co-simulation unit (2000 segments already resolve a 550 m tether to 0.3 m).
 pub const MAX_SEGMENTS: i32 = 100_000;
@@ -124,6 +129,9 @@ pub struct Parameters {
     pub axial_stiffness: f64,
     /// `tether.axial_damping`: BA of the elastic level, N s.
     pub axial_damping: f64,
+    /// `solver.max_work`: segment evaluations allowed in one communication step (then
+    /// fmi2Discard): a bound on the wall time of one fmi2DoStep whatever the segment count.
+    pub max_work: f64,
 }
 
 impl Default for Parameters {
@@ -150,6 +158,7 @@ impl Default for Parameters {
             level: TetherLevel::Rigid,
             axial_stiffness: DEFAULT_AXIAL_STIFFNESS,
             axial_damping: DEFAULT_AXIAL_DAMPING,
+            max_work: DEFAULT_MAX_WORK,
         }
     }
 }
@@ -235,6 +244,7 @@ impl Parameters {
         w.u64(self.level as u64);
         w.f64(self.axial_stiffness);
         w.f64(self.axial_damping);
+        w.f64(self.max_work);
     }
 
     /// Reads parameters back from a serialized FMU state, checking each value's range (not
@@ -245,7 +255,7 @@ impl Parameters {
         if !(1..=MAX_SEGMENTS as u64).contains(&segments) {
             return Err(format!("tether.segments = {segments} is out of range"));
         }
-        let mut x = [0.0; 14];
+        let mut x = [0.0; 15];
         let finite = |r: &mut ByteReader| -> Result<f64, String> {
             let v = r.f64()?;
             if v.is_finite() {
@@ -277,6 +287,7 @@ impl Parameters {
             .ok_or_else(|| format!("model.tether = {c} is not an item"))?;
         x[12] = finite(r)?;
         x[13] = finite(r)?;
+        x[14] = finite(r)?;
         let p = Parameters {
             segments: segments as i32,
             length: x[0],
@@ -293,6 +304,7 @@ impl Parameters {
             max_length: x[11],
             axial_stiffness: x[12],
             axial_damping: x[13],
+            max_work: x[14],
             level,
             atmosphere,
             planar,

@@ -22,6 +22,8 @@ pub struct Simulation {
     inputs: Inputs,
     cached: Option<Outputs>,
     winch: Winch,
+    /// Work of failed steps, whose model state was put back (not part of the FMU state).
+    discarded: Stats,
 }
 
 impl Simulation {
@@ -47,6 +49,7 @@ impl Simulation {
             inputs,
             cached: None,
             winch,
+            discarded: Stats::default(),
         })
     }
 
@@ -88,6 +91,7 @@ impl Simulation {
         self.params.body_cd_area = params.body_cd_area;
         self.params.air_density = params.air_density;
         self.params.max_steps = params.max_steps;
+        self.params.max_work = params.max_work;
         self.params.axial_damping = params.axial_damping;
         self.model.set_tunables(&self.params);
         self.cached = None;
@@ -114,42 +118,48 @@ impl Simulation {
     /// Advances from the current time by `h` seconds with the current inputs and the input
     /// derivatives `rates`.
     ///
-    /// On failure the state is kept at the last time the integrator reached, which the error
-    /// reports, and the simulation time is set to it.
+    /// On failure nothing changes: the model, the winch and the time are what they were
+    /// before the call (the last good state, which the error's time only reports how far the
+    /// integration got), so outputs stay finite and every state handed out stays one the
+    /// simulation accepts back.
     pub fn step_with(&mut self, h: f64, rates: &InputRates) -> Result<(), ModelError> {
         let (t, tol, inputs) = (self.time, self.params.tolerance, self.inputs);
+        let work = self.params.max_work.min(u64::MAX as f64) as u64;
+        self.model.set_budget(self.params.max_steps as u64, work);
+        let (model, winch) = (self.model.clone_box(), self.winch.clone());
+        let result = self.model.step(t, h, &inputs, rates, tol, &mut self.winch);
+        if let Err(e) = result {
+            let (failed, kept) = (self.model.stats(), model.stats());
+            self.discarded.evaluations += failed.evaluations.saturating_sub(kept.evaluations);
+            self.discarded.accepted += failed.accepted.saturating_sub(kept.accepted);
+            self.discarded.rejected += failed.rejected.saturating_sub(kept.rejected);
+            (self.model, self.winch) = (model, winch);
+            return Err(match e {
+                ModelError::StepFailed { reason, .. } => ModelError::StepFailed {
+                    time: t,
+                    reason: format!(
+                        "{reason}; the FMU keeps its state at the communication point t = {t} s"
+                    ),
+                },
+                e => e,
+            });
+        }
         self.cached = None;
-        let budget = self.params.max_steps as u64;
-        self.model.set_budget(budget);
-        let winch = &mut self.winch;
-        let result = self.model.step(t, h, &inputs, rates, tol, winch);
         // The time the inputs moved on, s: h itself, not (t + h) - t, which at a Unix-time
         // clock (1.7e9 s) is h rounded to 2.4e-7 s.
-        let elapsed = match &result {
-            Ok(()) => {
-                self.time = t + h;
-                h
-            }
-            Err(ModelError::StepFailed { time, .. }) => {
-                self.time = *time;
-                *time - t
-            }
-            Err(_) => 0.0,
-        };
-        self.advance_inputs(elapsed, rates);
-        if result.is_ok() {
-            let o = self.outputs();
-            if o.min_tension < 0.0 && !self.winch.slack {
-                self.winch.notices.push(format!(
-                    "tether.min_tension = {:.6} N < 0 at t = {} s: the rigid model is pushing (a real \
+        self.time = t + h;
+        self.advance_inputs(h, rates);
+        let o = self.outputs();
+        if o.min_tension < 0.0 && !self.winch.slack {
+            self.winch.notices.push(format!(
+                "tether.min_tension = {:.6} N < 0 at t = {} s: the rigid model is pushing (a real \
                      tether would go slack; for example the body cannot fall as fast as the winch \
                      pays out)",
-                    o.min_tension, self.time
-                ));
-            }
-            self.winch.slack = o.min_tension < 0.0;
+                o.min_tension, self.time
+            ));
         }
-        result
+        self.winch.slack = o.min_tension < 0.0;
+        Ok(())
     }
 
     /// Appends everything that determines the future of this simulation to a serialized
@@ -197,6 +207,7 @@ impl Simulation {
             inputs,
             cached: None,
             winch,
+            discarded: Stats::default(),
         })
     }
 
@@ -240,9 +251,14 @@ impl Simulation {
         (self.winch.remesh_events, self.winch.remesh_jump)
     }
 
-    /// Work done by the integrator so far.
+    /// Work done by the integrator so far, failed steps included.
     pub fn stats(&self) -> Stats {
-        self.model.stats()
+        let s = self.model.stats();
+        Stats {
+            evaluations: s.evaluations + self.discarded.evaluations,
+            accepted: s.accepted + self.discarded.accepted,
+            rejected: s.rejected + self.discarded.rejected,
+        }
     }
 
     /// Largest relative link-length error at the end of the last step (constraint drift),

@@ -61,6 +61,7 @@ pub enum Vr {
     TetherAxialDamping,
     TetherMaxTension,
     TetherSlackSegments,
+    SolverMaxWork,
 }
 
 impl Vr {
@@ -801,6 +802,15 @@ pub const VARIABLES: &[Variable] = &[
         depends_on: ALL_INPUTS,
         choices: &[],
     },
+    parameter(
+        Vr::SolverMaxWork,
+        "solver.max_work",
+        V::Tunable,
+        None,
+        1e3,
+        1e15,
+        "work allowed in one communication step before fmi2Discard, in segment evaluations (an evaluation of n segments counts n, an implicit factorization 2 n; 2e8 is about 10 s of CPU): bounds the wall time of one fmi2DoStep",
+    ),
 ];
 
 /// Start value of a variable as it appears in the XML, from the default parameters.
@@ -830,6 +840,7 @@ pub fn start_value(vr: Vr) -> Option<String> {
         Vr::ModelTether => Some((p.level as i32).to_string()),
         Vr::TetherAxialStiffness => real(p.axial_stiffness),
         Vr::TetherAxialDamping => real(p.axial_damping),
+        Vr::SolverMaxWork => real(p.max_work),
         _ => None,
     }
 }

@@ -268,6 +268,7 @@ fn real_parameter_slot(p: &mut Parameters, v: Vr) -> Option<&mut f64> {
         Vr::WinchMaxLength => &mut p.max_length,
         Vr::TetherAxialStiffness => &mut p.axial_stiffness,
         Vr::TetherAxialDamping => &mut p.axial_damping,
+        Vr::SolverMaxWork => &mut p.max_work,
         _ => return None,
     })
 }

@@ -35,7 +35,17 @@ pub trait System {
     fn max_step(&self) -> f64 {
         f64::INFINITY
     }
+    /// Charges the work of one trial step, `evaluations` right-hand-side evaluations or their
+    /// equivalent (a factorization counts as [`FACTORIZATION_COST`]); false when the work
+    /// budget is spent, which ends the integration (default: no budget).
+    fn charge(&mut self, _evaluations: u64) -> bool {
+        true
+    }
 }
+
+/// What one factorization of the implicit step costs in right-hand-side evaluations
+/// (measured on the chain: 7.0 us against 3.5-5 us for an evaluation at 100 segments).
+pub const FACTORIZATION_COST: u64 = 2;
 
 /// A system whose Jacobian can be approximated and used in linear solves, for
 /// [`Rosenbrock`].
@@ -86,6 +96,11 @@ pub enum IntegrationError {
         /// Time reached, s.
         time: f64,
     },
+    /// The system's work budget (see [`System::charge`]) was used up.
+    TooMuchWork {
+        /// Time reached, s.
+        time: f64,
+    },
 }
 
 impl IntegrationError {
@@ -100,6 +115,9 @@ impl IntegrationError {
             IntegrationError::TooManySteps { time } => {
                 IntegrationError::TooManySteps { time: time + dt }
             }
+            IntegrationError::TooMuchWork { time } => {
+                IntegrationError::TooMuchWork { time: time + dt }
+            }
         }
     }
 
@@ -107,7 +125,8 @@ impl IntegrationError {
     pub fn time(&self) -> f64 {
         match *self {
             IntegrationError::StepTooSmall { time, .. }
-            | IntegrationError::TooManySteps { time } => time,
+            | IntegrationError::TooManySteps { time }
+            | IntegrationError::TooMuchWork { time } => time,
         }
     }
 }
@@ -122,6 +141,12 @@ impl std::fmt::Display for IntegrationError {
                 write!(
                     f,
                     "the internal step budget (solver.max_steps) was used up at t = {time} s"
+                )
+            }
+            IntegrationError::TooMuchWork { time } => {
+                write!(
+                    f,
+                    "the work budget (solver.max_work) was used up at t = {time} s"
                 )
             }
         }
@@ -207,6 +232,10 @@ pub trait Method<S: System> {
     fn result(&self) -> &[f64];
     /// 1 / (order of the error estimate + 1), for the step controller.
     fn exponent(&self) -> f64;
+    /// Factorizations in one trial step (charged as [`FACTORIZATION_COST`] evaluations each).
+    fn factorizations_per_attempt(&self) -> u64 {
+        0
+    }
     /// After an accepted step of size `h_try` whose proposal was `h`, with the next proposal
     /// `next` (the explicit method records its accuracy-driven step here).
     fn accepted_step(&mut self, _h: f64, _h_try: f64, _next: f64) {}
@@ -245,6 +274,9 @@ pub fn drive<S: System, M: Method<S>>(
         return Ok(());
     }
     let mut t = t0;
+    // Evaluations charged to the system's work budget so far (all of them: trial steps, the
+    // slope after each projection, the first-step estimate).
+    let mut charged = m.memory().stats.evaluations;
     match f0 {
         Some(f) => m.slope().copy_from_slice(f),
         None => {
@@ -279,6 +311,12 @@ pub fn drive<S: System, M: Method<S>>(
         h = h.min(m.step_cap(sys));
         let (last, h_try) = landing(t, t1, h)?;
         let err = m.attempt(sys, t, h_try, y, tol);
+        let now = m.memory().stats.evaluations;
+        let spent = now - charged + FACTORIZATION_COST * m.factorizations_per_attempt();
+        charged = now;
+        if !sys.charge(spent) {
+            return Err(IntegrationError::TooMuchWork { time: t });
+        }
         let exponent = m.exponent();
         if err <= 1.0 {
             t = if last { t1 } else { t + h_try };

@@ -356,6 +356,9 @@ impl<S: Linearized> Method<S> for Rosenbrock {
     fn exponent(&self) -> f64 {
         self.tab.exponent
     }
+    fn factorizations_per_attempt(&self) -> u64 {
+        1
+    }
     fn memory(&mut self) -> Memory<'_> {
         Memory {
             next_step: &mut self.next_step,

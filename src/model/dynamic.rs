@@ -166,6 +166,9 @@ pub struct Engine<const D: usize, C: NodeModel<D>> {
     /// The attachment motion the state is consistent with (where the last step, or the
     /// initialization, left it).
     anchor: Anchor<D>,
+    /// Work left in the current communication step, segment evaluations (set per step by
+    /// [`TetherModel::set_budget`]; not part of the state).
+    work: u64,
 }
 
 /// The attachment motion a state is consistent with, and the step that led there.
@@ -277,6 +280,8 @@ struct StepSystem<'a, const D: usize, C: NodeModel<D>> {
     top_rate: f64,
     /// Scratch for the absolute state.
     absolute: &'a mut Vec<f64>,
+    /// Work left in this communication step, segment evaluations.
+    work: &'a mut u64,
 }
 
 /// Adds (sign 1) or removes (sign -1) the attachment's position and velocity from a flat
@@ -338,6 +343,12 @@ impl<const D: usize, C: NodeModel<D>> System for StepSystem<'_, D, C> {
     }
     fn max_step(&self) -> f64 {
         self.chain.max_step()
+    }
+    fn charge(&mut self, evaluations: u64) -> bool {
+        let cost = evaluations.saturating_mul(self.chain.links() as u64);
+        let ok = cost <= *self.work;
+        *self.work = self.work.saturating_sub(cost);
+        ok
     }
     fn scale(&self, s: &mut [f64]) {
         let m = D * self.chain.links();
@@ -415,6 +426,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             stepper: Stepper::new(params.method, params.tolerance),
             drift,
             anchor: Anchor::at(&att, 0.0),
+            work: u64::MAX,
         })
     }
 
@@ -686,6 +698,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                     top_rate: rate,
                     chain: &mut self.chain,
                     absolute: &mut self.absolute,
+                    work: &mut self.work,
                 };
                 shift(&mut self.y, &att, -1.0);
                 let result = self.stepper.integrate(&mut sys, tau, end, &mut self.y, tol);
@@ -734,11 +747,14 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         let (rate, accel) = (r.f64()?, r.f64()?);
         let y = r.f64s()?;
         let n = lengths.len();
-        if y.len() != 2 * D * n || y.iter().any(|v| !v.is_finite()) {
+        if y.len() != 2 * D * n {
             return Err(format!(
-                "state vector of {} numbers does not fit {n} links",
+                "state vector of {} numbers does not fit {n} links in {D} dimensions",
                 y.len()
             ));
+        }
+        if y.iter().any(|v| !v.is_finite()) {
+            return Err("the node positions and velocities must be finite".into());
         }
         let mut chain = C::build(params, lengths);
         chain.set_top(chain.lengths()[0], rate, accel);
@@ -754,6 +770,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             stepper,
             drift,
             anchor,
+            work: u64::MAX,
         })
     }
 }
@@ -782,8 +799,9 @@ impl<const D: usize, C: NodeModel<D>> TetherModel for Engine<D, C> {
     fn set_tunables(&mut self, params: &Parameters) {
         self.chain.set_tunables(params);
     }
-    fn set_budget(&mut self, budget: u64) {
-        self.stepper.set_budget(budget);
+    fn set_budget(&mut self, steps: u64, work: u64) {
+        self.stepper.set_budget(steps);
+        self.work = work;
     }
     fn stats(&self) -> Stats {
         self.stepper.stats()

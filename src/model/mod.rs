@@ -51,8 +51,9 @@ pub trait TetherModel: std::fmt::Debug + Send {
     ) -> Result<(), ModelError>;
     /// Takes over the tunable parameters.
     fn set_tunables(&mut self, params: &Parameters);
-    /// The internal step budget of one communication step.
-    fn set_budget(&mut self, budget: u64);
+    /// The budgets of one communication step: internal steps, and work in segment
+    /// evaluations (see `solver.max_work`).
+    fn set_budget(&mut self, steps: u64, work: u64);
     /// Work done so far.
     fn stats(&self) -> Stats;
     /// Largest relative constraint (link-length) error of the state (0 without constraints).

@@ -292,7 +292,7 @@ impl TetherModel for QuasiStatic {
         self.props = params.chain_properties();
     }
 
-    fn set_budget(&mut self, _budget: u64) {}
+    fn set_budget(&mut self, _steps: u64, _work: u64) {}
 
     fn stats(&self) -> Stats {
         Stats {

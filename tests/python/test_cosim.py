@@ -72,9 +72,12 @@ def test_discarded_step_reports_last_successful_time_and_rolls_back(make):
     with pytest.raises(FMICallException) as e:
         t.fmu.doStep(0.0, 10.0)
     assert e.value.status == 2  # fmi2Discard
-    reached = t.last_successful_time()
-    assert 0.0 < reached < 10.0
-    assert any(s == 2 and "solver.max_steps" in m for s, _, m in t.log_since(n))
+    # Issue 10: a failed step keeps the last good state, the communication point's: the
+    # last successful time is the step's start and the outputs are those before it.
+    assert t.last_successful_time() == 0.0
+    assert np.array_equal(t.get(*OUTPUTS), before)
+    assert any(s == 2 and "solver.max_steps" in m and "keeps its state" in m
+               for s, _, m in t.log_since(n))
     # The status functions answer in the StepFailed state.
     assert t.fmu.getBooleanStatus(3) == 0  # fmi2Terminated: false
     # Roll back and retry with a larger budget: the same state as before the failed step.
