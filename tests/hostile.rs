@@ -4108,3 +4108,66 @@ fn absurd_altitudes_are_refused_or_stay_finite() {
         log.dump()
     );
 }
+
+/// Issue 10: a state deserialized into an instance set up with other parameters takes the
+/// state's parameters consistently (segments, body mass and all), and then steps exactly as
+/// the instance it came from.
+#[test]
+fn issue_10_a_state_brings_its_parameters_into_another_instance() {
+    let other_log = Log::default();
+    let (other, bytes) = stepped_with_bytes(&other_log);
+    let log = Log::default();
+    let fmu = Fmu::new(&log, "other parameters");
+    assert_eq!(
+        fmu.set_integer(&[(Vr::TetherSegments, 37)]),
+        FMI2_OK,
+        "{}",
+        log.dump()
+    );
+    assert_eq!(fmu.set_real(&[(Vr::BodyMass, 2.5)]), FMI2_OK);
+    assert_eq!(fmu.setup(0.0), FMI2_OK);
+    assert_eq!(fmu.enter_init(), FMI2_OK);
+    assert_eq!(fmu.exit_init(), FMI2_OK, "{}", log.dump());
+    let mut slot: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(
+        fmu.deserialize(&bytes, &mut slot),
+        FMI2_OK,
+        "{}",
+        log.dump()
+    );
+    assert_eq!(fmu.set_state(slot), FMI2_OK);
+    assert_eq!(fmu.integer(Vr::TetherSegments), 10);
+    assert_eq!(fmu.real(Vr::BodyMass), other.real(Vr::BodyMass));
+    assert_eq!(fmu.step(0.1, 0.1), FMI2_OK, "{}", log.dump());
+    assert_eq!(other.step(0.1, 0.1), FMI2_OK);
+    assert_eq!(bits(&fmu.reals(&OUTPUTS)), bits(&other.reals(&OUTPUTS)));
+    assert_eq!(fmu.free_state(&mut slot), FMI2_OK);
+    log.sane();
+    other_log.sane();
+}
+
+/// Issue 10, class 2 at the C boundary: a chain outside the validated envelope is refused at
+/// fmi2ExitInitializationMode with fmi2Error and a log line naming the quantity and the limit.
+#[test]
+fn issue_10_outside_the_envelope_exit_initialization_is_refused_by_name() {
+    let log = Log::default();
+    let fmu = Fmu::new(&log, "envelope");
+    assert_eq!(fmu.set_integer(&[(Vr::TetherSegments, 1000)]), FMI2_OK);
+    assert_eq!(
+        fmu.set_real(&[(Vr::BodyMass, 1e5), (Vr::TetherLinearDensity, 1e-7)]),
+        FMI2_OK
+    );
+    assert_eq!(fmu.setup(0.0), FMI2_OK);
+    assert_eq!(fmu.enter_init(), FMI2_OK);
+    let before = log.len();
+    assert_eq!(fmu.exit_init(), FMI2_ERROR);
+    log.expect(
+        before,
+        FMI2_ERROR,
+        &[
+            "fmi2ExitInitializationMode",
+            "body.mass / node mass",
+            "limit 1e8",
+        ],
+    );
+}

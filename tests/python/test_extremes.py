@@ -769,8 +769,9 @@ def test_massless_chain_is_refused(make, params, words):
         "explicit, 25000 segments, budget 5", "implicit, 400 segments, 100 s step, budget 20"])
 def test_step_beyond_budget_is_discarded_quickly(make, segments, mode, inputs, budget, h, method):
     # A communication step that would need more than solver.max_steps internal steps returns
-    # fmi2Discard with fmi2LastSuccessfulTime where it stopped and a log line saying why, in a
-    # bounded time (the budget exists so that one fmi2DoStep can never hang a master).
+    # fmi2Discard with a log line saying why and where it stopped, in a bounded time (the
+    # budget exists so that one fmi2DoStep can never hang a master), and (issue 10) keeps the
+    # last good state: fmi2LastSuccessfulTime is the step's start, the outputs those before.
     t = make()
     t.initialize(parameters={"tether.segments": segments, "init.mode": mode,
                              "solver.max_steps": budget, "solver.method": method},
@@ -782,14 +783,36 @@ def test_step_beyond_budget_is_discarded_quickly(make, segments, mode, inputs, b
     started = cpu()
     msg = expect_refusal(t, FMI2_DISCARD, t.fmu.doStep, 0.0, h)
     assert cpu() - started < 5.0                      # seen 0.25 s
-    assert "solver.max_steps" in msg, msg
-    reached = t.last_successful_time()
-    assert 0.0 < reached < h
-    assert mentions_number(msg, reached), msg
-    # the state at the last successful time is a good one
+    assert "solver.max_steps" in msg and "keeps its state" in msg, msg
+    assert t.last_successful_time() == 0.0
+    assert read(t) == o
+    # the state kept is a good one
     o = read(t, "solver.length_error")
     assert o["solver.length_error"] < link_tol(L0 / segments)
     assert o["tether.min_tension"] > 0.0
+
+
+def test_work_budget_bounds_a_step_on_a_fine_mesh(make):
+    # Issue 10, class 8: solver.max_steps counts internal steps, whose cost grows with the
+    # segment count; solver.max_work counts segment evaluations, so a hopeless step ends in
+    # fmi2Discard after a bounded amount of work whatever the mesh: here 2000 segments and a
+    # budget of 2e6 segment evaluations (1000 evaluations), and the state kept.
+    t = make()
+    t.initialize(parameters={"tether.segments": 2000, "solver.method": 3,
+                             "solver.max_work": 2e6}, inputs=circle(0.0))
+    o = read(t)
+    state = t.fmu.getFMUstate()
+    n0 = t.get_integer("solver.evaluations")[0]
+    msg = expect_refusal(t, FMI2_DISCARD, t.fmu.doStep, 0.0, 10.0)
+    assert "solver.max_work" in msg and "keeps its state" in msg, msg
+    used = t.get_integer("solver.evaluations")[0] - n0
+    assert 2e6 / 2000 - 6 <= used <= 2e6 / 2000 + 6     # the budget, to one trial step
+    assert t.last_successful_time() == 0.0 and read(t) == o
+    # back to stepComplete with the kept state, the budget raised (it is tunable): a short
+    # step goes through
+    t.fmu.setFMUstate(state)
+    t.set(solver__max_work=2e8)
+    t.fmu.doStep(0.0, 0.01)
 
 
 # --------------------------------------------------------------------------------------------
