@@ -24,6 +24,9 @@ pub struct Simulation {
     winch: Winch,
     /// Work of failed steps, whose model state was put back (not part of the FMU state).
     discarded: Stats,
+    /// The model's state at the start of the current step, encoded (a buffer kept between
+    /// steps, so saving it allocates nothing once it has grown).
+    backup: Vec<u8>,
 }
 
 impl Simulation {
@@ -50,6 +53,7 @@ impl Simulation {
             cached: None,
             winch,
             discarded: Stats::default(),
+            backup: Vec::new(),
         })
     }
 
@@ -126,14 +130,30 @@ impl Simulation {
         let (t, tol, inputs) = (self.time, self.params.tolerance, self.inputs);
         let work = self.params.max_work.min(u64::MAX as f64) as u64;
         self.model.set_budget(self.params.max_steps as u64, work);
-        let (model, winch) = (self.model.clone_box(), self.winch.clone());
+        let mut saved = ByteWriter {
+            bytes: std::mem::take(&mut self.backup),
+        };
+        saved.bytes.clear();
+        self.model.encode(&mut saved);
+        self.backup = saved.bytes;
+        let winch = self.winch.clone();
         let result = self.model.step(t, h, &inputs, rates, tol, &mut self.winch);
         if let Err(e) = result {
-            let (failed, kept) = (self.model.stats(), model.stats());
+            let failed = self.model.stats();
+            match model::decode(&self.params, &mut ByteReader::new(&self.backup)) {
+                Ok(model) => self.model = model,
+                Err(why) => {
+                    return Err(ModelError::StepFailed {
+                        time: self.time,
+                        reason: format!("{e}; the state before the step did not restore: {why}"),
+                    });
+                }
+            }
+            let kept = self.model.stats();
             self.discarded.evaluations += failed.evaluations.saturating_sub(kept.evaluations);
             self.discarded.accepted += failed.accepted.saturating_sub(kept.accepted);
             self.discarded.rejected += failed.rejected.saturating_sub(kept.rejected);
-            (self.model, self.winch) = (model, winch);
+            self.winch = winch;
             return Err(match e {
                 ModelError::StepFailed { reason, .. } => ModelError::StepFailed {
                     time: t,
@@ -208,6 +228,7 @@ impl Simulation {
             cached: None,
             winch,
             discarded: Stats::default(),
+            backup: Vec::new(),
         })
     }
 
