@@ -151,14 +151,16 @@ fn scenes() -> Vec<(&'static str, u64)> {
 /// the same commit gave the implicit steps the drag's turn with the link direction (the
 /// stiff load of short segments) and eliminated their linear systems from the body up, which
 /// moved the implicit and auto scenes within their tolerance: at most 6.5e-7 m (8e-8
-/// relative) at tolerances 1e-6 and 1e-4; the explicit scene stayed at round-off.
+/// relative) at tolerances 1e-6 and 1e-4; the explicit scene stayed at round-off. The
+/// recursion's rewrite over one divisor per node (one division on its serial path instead of
+/// three) moved every scene by round-off again: at most 7.4e-11 m, 5.8e-12 relative.
 const RECORDED: &[(&str, u64)] = &[
-    ("spatial isa auto", 0x9d39165e48938526),
-    ("planar constant explicit", 0xa1f34974480f3a97),
-    ("spatial implicit loose hanging", 0xe52a1c7314b3557c),
-    ("payout splits", 0x5e216a89c3b39258),
-    ("reel-in merges", 0xcd501ed04283ae3d),
-    ("input jump", 0xaf6f35e36f2d26f7),
+    ("spatial isa auto", 0x87306345bc19f3af),
+    ("planar constant explicit", 0x1ab418758bfdb6d4),
+    ("spatial implicit loose hanging", 0xc74108050433a189),
+    ("payout splits", 0xb7571f56fd94014b),
+    ("reel-in merges", 0x1b450375d5292e83),
+    ("input jump", 0x1d77022c6ed43039),
 ];
 
 #[test]

@@ -110,6 +110,11 @@ struct Workspace<const D: usize> {
     axial: Vec<f64>,
     /// Bias tension B_k of each link (its tension were the upper node held still), N.
     bias: Vec<f64>,
+    /// How each node's acceleration falls with its link's tension across the child link,
+    /// 1/kg (see [`Chain::evaluate`]).
+    across_rate: Vec<Vector<D>>,
+    /// The same along the child link: the bias part (m/s^2) and the rate (1/kg).
+    along_rate: Vec<[f64; 2]>,
     solver: LinkSolver,
     /// The linearization for implicit steps (see [`Chain::linearize`]).
     lin: Linearization<D>,
@@ -124,6 +129,8 @@ impl<const D: usize> Workspace<D> {
             tension: vec![0.0; n],
             axial: vec![0.0; n],
             bias: vec![0.0; n],
+            across_rate: vec![Vector::zeros(); n],
+            along_rate: vec![[0.0; 2]; n],
             solver: LinkSolver::new(n),
             lin: Linearization::new(n),
         }
@@ -506,50 +513,56 @@ impl<const D: usize> Chain<D> {
             tension,
             axial,
             bias,
+            across_rate,
+            along_rate,
             ..
         } = &mut self.ws;
         // Articulated-body recursion from the body up (see `Chain::evaluate`'s doc): node i
         // with the chain below it answers a force along e_i as a point of mass
         // axial[i-1] = 1 / (e_i . I_i^-1 e_i), I_i = m_i I + axial[i] e_(i+1) e_(i+1)^T.
+        // Each node's acceleration is affine in its link's tension t,
+        // a = acc - across_rate t + e_(k+1) (p - q t) with along_rate = (p, q); the pass keeps
+        // those parts so that the pass down the chain is a few multiply-adds per node.
         for k in (0..n).rev() {
-            let (m, f) = (self.mass[k + 1], force[k + 1]);
-            let (s, q) = if k + 1 == n {
-                (1.0 / m, e[k].dot(&f) / m)
-            } else {
-                let ArticulatedNode {
-                    cos,
-                    across,
-                    f_along,
-                    f_across,
-                    sum,
-                } = ArticulatedNode::new(&e[k], &e[k + 1], &f, m, axial[k + 1]);
-                (
-                    across.norm_squared() / m + cos * cos / sum,
-                    across.dot(&f_across) / m + cos * (f_along + bias[k + 1]) / sum,
-                )
-            };
-            axial[k] = 1.0 / s;
-            bias[k] = axial[k] * (q - tension[k]);
+            let (m, inv_m, f) = (self.mass[k + 1], self.inv_mass[k + 1], force[k + 1]);
+            if k + 1 == n {
+                put(acc, k, &(f * inv_m));
+                across_rate[k] = e[k] * inv_m;
+                along_rate[k] = [0.0, 0.0];
+                axial[k] = m;
+                bias[k] = e[k].dot(&f) - m * tension[k];
+                continue;
+            }
+            let ArticulatedNode {
+                cos,
+                across,
+                f_along,
+                f_across,
+                sum,
+            } = ArticulatedNode::new(&e[k], &e[k + 1], &f, m, axial[k + 1]);
+            // A_k = 1 / (|across|^2 / m + cos^2 / sum) and B_k = A_k (across . f_across / m
+            // + cos (f_along + B_(k+1)) / sum - c_k), written over one divisor so that the
+            // recursion carries one division per node.
+            let pull = f_along + bias[k + 1];
+            let inv_d = 1.0 / (across.norm_squared() * sum + cos * cos * m);
+            axial[k] = m * sum * inv_d;
+            bias[k] = (sum * across.dot(&f_across) + m * cos * pull - m * sum * tension[k]) * inv_d;
+            // The child's bias tension acts along e_(k+1) only, so it never enters the
+            // across part (no cancellation of the large axial forces there).
+            let inv_sum = 1.0 / sum;
+            put(acc, k, &(f_across * inv_m));
+            across_rate[k] = across * inv_m;
+            along_rate[k] = [pull * inv_sum, cos * inv_sum];
         }
         // Down the chain again: each link's tension from its parent's acceleration.
         let mut a_prev = att.acceleration;
         for k in 0..n {
-            let (m, f) = (self.mass[k + 1], force[k + 1]);
             let t = bias[k] - axial[k] * e[k].dot(&a_prev);
-            let a = if k + 1 == n {
-                (f - e[k] * t) / m
-            } else {
-                let ArticulatedNode {
-                    cos,
-                    across,
-                    f_along,
-                    f_across,
-                    sum,
-                } = ArticulatedNode::new(&e[k], &e[k + 1], &f, m, axial[k + 1]);
-                // The child's bias tension acts along e_(k+1) only, so it never enters the
-                // across part (no cancellation of the large axial forces there).
-                (f_across - across * t) / m + e[k + 1] * ((f_along + bias[k + 1] - t * cos) / sum)
-            };
+            let mut a = node::<D>(acc, k) - across_rate[k] * t;
+            if k + 1 < n {
+                let [p, r] = along_rate[k];
+                a += e[k + 1] * (p - r * t);
+            }
             tension[k] = t;
             put(acc, k, &a);
             a_prev = a;
