@@ -146,21 +146,16 @@ fn scenes() -> Vec<(&'static str, u64)> {
 /// communication point (issue 10, a Unix-time clock), which changed these scenes' outputs by
 /// round-off only: at most 9.3e-11 m and 4.4e-13 relative against d64f4d0's own numbers;
 /// and again when the tensions moved from the link matrix to the articulated-body recursion
-/// (issue 10, large body-to-node mass ratios): at most 9.6e-11 m, 7.9e-12 relative, the same
-/// evaluation counts (`DUMP=dir` writes every number behind each digest, to measure that);
-/// the same commit gave the implicit steps the drag's turn with the link direction (the
-/// stiff load of short segments) and eliminated their linear systems from the body up, which
-/// moved the implicit and auto scenes within their tolerance: at most 6.5e-7 m (8e-8
-/// relative) at tolerances 1e-6 and 1e-4; the explicit scene stayed at round-off. The
-/// recursion's rewrite over one divisor per node (one division on its serial path instead of
-/// three) moved every scene by round-off again: at most 7.4e-11 m, 5.8e-12 relative.
+/// and the implicit solves to elimination from the body up (issue 10, large body-to-node mass
+/// ratios): at most 9.0e-11 m, 9.1e-12 relative against the numbers before, with the same
+/// evaluation counts (`DUMP=dir` writes every number behind each digest, to measure that).
 const RECORDED: &[(&str, u64)] = &[
-    ("spatial isa auto", 0x87306345bc19f3af),
+    ("spatial isa auto", 0x7a7fbcd608dc38ff),
     ("planar constant explicit", 0x1ab418758bfdb6d4),
-    ("spatial implicit loose hanging", 0xc74108050433a189),
-    ("payout splits", 0xb7571f56fd94014b),
-    ("reel-in merges", 0x1b450375d5292e83),
-    ("input jump", 0x1d77022c6ed43039),
+    ("spatial implicit loose hanging", 0xd703f6524bdac20f),
+    ("payout splits", 0xefa6fafee2590db2),
+    ("reel-in merges", 0x85037067df1b1cd8),
+    ("input jump", 0x2b24eb22b7064b4e),
 ];
 
 #[test]

@@ -600,21 +600,16 @@ impl<const D: usize> Chain<D> {
             let along = ek * ek.transpose();
             // Transverse projector: the geometric stiffness, the link row and the drag use it.
             let proj = eye - along;
-            let (mut dm, mut turn) = (Matrix::<D>::zeros(), Matrix::<D>::zeros());
+            let mut dm = Matrix::<D>::zeros();
             if drag {
-                let l = self.lengths[k];
-                let rho_l = 0.5 * (rho[k] + rho[k + 1]) * l;
-                let v_rel = wind - (v0 + v) * 0.5;
-                dm = law.segment_derivative(&ek, &v_rel, rho_l);
-                turn = law.segment_direction_derivative(&ek, &v_rel, rho_l, l) * 0.5;
+                let rho_l = 0.5 * (rho[k] + rho[k + 1]) * self.lengths[k];
+                dm = law.segment_derivative(&ek, &(wind - (v0 + v) * 0.5), rho_l);
             }
-            let stiffness = proj * (tension[k] / self.lengths[k]);
             lin.links[k] = LinkData {
                 d: r - r0,
                 w: v - v0,
                 da: proj * (a - a0),
-                below: turn - stiffness,
-                above: turn + stiffness,
+                stiffness: proj * (tension[k] / self.lengths[k]),
                 drag: dm,
             };
             lin.mass[k] = self.mass[k + 1];

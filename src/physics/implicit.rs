@@ -104,13 +104,8 @@ pub struct LinkData<const D: usize> {
     pub w: Vector<D>,
     /// Transverse part of the relative acceleration, P_k (a_k - a_(k-1)), m/s^2.
     pub da: Vector<D>,
-    /// d F_k / d d_k: how the force on the link's lower node (node k) follows the link
-    /// vector, N/m. The geometric stiffness -T_k P_k / l_k, plus half the drag's turn with
-    /// the link (see [`crate::physics::loads::DragLaw::segment_direction_derivative`]).
-    pub below: Matrix<D>,
-    /// d F_(k-1) / d d_k: the same for the link's upper node, N/m (+T_k P_k / l_k plus the
-    /// other half of the drag's turn).
-    pub above: Matrix<D>,
+    /// Geometric stiffness T_k (I - e_k e_k^T) / l_k, N/m.
+    pub stiffness: Matrix<D>,
     /// Derivative of the link's drag force with respect to the relative air velocity at its
     /// middle, N/(m/s) (symmetric, positive semi-definite).
     pub drag: Matrix<D>,
@@ -123,8 +118,7 @@ impl<const D: usize> LinkData<D> {
             d: Vector::zeros(),
             w: Vector::zeros(),
             da: Vector::zeros(),
-            below: Matrix::zeros(),
-            above: Matrix::zeros(),
+            stiffness: Matrix::zeros(),
             drag: Matrix::zeros(),
         }
     }
@@ -179,16 +173,16 @@ impl<const D: usize> Linearization<D> {
         let here = &self.links[i];
         let g = here.d + here.w * (2.0 * beta) + here.da * b2;
         let eye = Matrix::<D>::identity();
-        // Row i's entries are -beta^2 dF_i/dr_j (positions) and -beta dF_i/dv_j (velocities).
-        let mut k = eye * self.mass[i] - here.below * b2
+        let mut k = eye * self.mass[i]
+            + here.stiffness * b2
             + here.drag * (0.25 * beta)
             + self.damping[i] * beta;
         let mut upper = Block::zero();
         if i + 1 < n {
             let next = &self.links[i + 1];
-            k += next.above * b2 + next.drag * (0.25 * beta);
+            k += next.stiffness * b2 + next.drag * (0.25 * beta);
             upper.b = -next.d;
-            upper.k = next.above * (-b2) + next.drag * (0.25 * beta);
+            upper.k = next.stiffness * (-b2) + next.drag * (0.25 * beta);
         }
         let diag = Block {
             a: 0.0,
@@ -200,7 +194,7 @@ impl<const D: usize> Linearization<D> {
             a: 0.0,
             c: -g,
             b: Vector::zeros(),
-            k: here.below * b2 + here.drag * (0.25 * beta),
+            k: here.stiffness * (-b2) + here.drag * (0.25 * beta),
         };
         (lower, diag, upper)
     }
@@ -234,18 +228,20 @@ impl<const D: usize> Linearization<D> {
         let n = self.links();
         let beta = self.beta;
         let get = |flat: &[f64], i: usize| Vector::<D>::from_column_slice(&flat[D * i..D * i + D]);
-        // Right-hand sides of the link row and the node rows: node row i takes
-        // beta (dF_i/dd_i dr_i + dF_i/dd_(i+1) dr_(i+1)) of the position part.
+        // Right-hand sides of the link row and the node rows; link i's stiffness term
+        // K_i (r_i - r_(i-1)) enters node rows i-1 and i, so it is computed once.
         let mut prev_r = Vector::<D>::zeros();
         let mut prev_v = Vector::<D>::zeros();
+        let mut k_dr = self.links[0].stiffness * get(pos, 0) * beta;
         for i in 0..n {
             let (r, v) = (get(pos, i), get(vel, i));
             let link = &self.links[i];
-            let dr = r - prev_r;
-            let s = link.d.dot(&(v - prev_v)) - beta * link.da.dot(&dr);
-            let mut node = v * self.mass[i] + link.below * dr * beta;
+            let s = link.d.dot(&(v - prev_v)) - beta * link.da.dot(&(r - prev_r));
+            let mut node = v * self.mass[i] - k_dr;
             if i + 1 < n {
-                node += self.links[i + 1].above * (get(pos, i + 1) - r) * beta;
+                let next = &self.links[i + 1];
+                k_dr = next.stiffness * (get(pos, i + 1) - r) * beta;
+                node += k_dr;
             }
             self.q[i] = (s, node);
             prev_r = r;
@@ -296,19 +292,11 @@ mod tests {
                 d: Vector::<D>::new(a.sin(), 0.3 * a.cos(), -1.0 - 0.1 * a),
                 w: Vector::<D>::new(0.2 * a.cos(), -0.1, 0.05 * a),
                 da: Vector::<D>::new(-0.3, 0.1 * a, 0.2),
-                // Geometric stiffness plus a non-symmetric part (the drag's turn).
-                below: Matrix::<D>::from_fn(|r, c| {
+                stiffness: Matrix::<D>::from_fn(|r, c| {
                     if r == c {
-                        -(10.0 + k as f64)
+                        10.0 + k as f64
                     } else {
-                        0.3 * (r + c) as f64 + 0.1 * r as f64
-                    }
-                }),
-                above: Matrix::<D>::from_fn(|r, c| {
-                    if r == c {
-                        10.5 + k as f64
-                    } else {
-                        -0.2 * (r + 2 * c) as f64
+                        0.3 * (r + c) as f64
                     }
                 }),
                 drag: Matrix::<D>::identity() * (0.1 + 0.02 * k as f64),
@@ -338,12 +326,10 @@ mod tests {
                 }
                 let link = lin.links[i];
                 // link i: -mu_i (r_i - r_(i-1)) - dmu_i d_i ; drag -1/4 D (v_i + v_(i-1))
-                // Entries -beta dF_i/dr_j: F_i follows d_i through `below`, d_(i+1) through
-                // `above` (d_i = r_i - r_(i-1)).
                 for c2 in 0..D {
-                    big[(row, D * i + c2)] -= beta * link.below[(c, c2)];
+                    big[(row, D * i + c2)] += beta * link.stiffness[(c, c2)];
                     if i > 0 {
-                        big[(row, D * (i - 1) + c2)] += beta * link.below[(c, c2)];
+                        big[(row, D * (i - 1) + c2)] -= beta * link.stiffness[(c, c2)];
                     }
                     big[(row, m + D * i + c2)] += 0.25 * beta * link.drag[(c, c2)];
                     if i > 0 {
@@ -354,8 +340,8 @@ mod tests {
                 if i + 1 < n {
                     let next = lin.links[i + 1];
                     for c2 in 0..D {
-                        big[(row, D * (i + 1) + c2)] -= beta * next.above[(c, c2)];
-                        big[(row, D * i + c2)] += beta * next.above[(c, c2)];
+                        big[(row, D * (i + 1) + c2)] -= beta * next.stiffness[(c, c2)];
+                        big[(row, D * i + c2)] += beta * next.stiffness[(c, c2)];
                         big[(row, m + D * i + c2)] += 0.25 * beta * next.drag[(c, c2)];
                         big[(row, m + D * (i + 1) + c2)] += 0.25 * beta * next.drag[(c, c2)];
                     }

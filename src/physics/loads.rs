@@ -73,32 +73,6 @@ impl DragLaw {
         }
         dm * rho_l
     }
-
-    /// Derivative of [`DragLaw::segment`] with respect to the link vector d = l e (its length
-    /// held), kg/s^2: (dF/de) (I - e e^T) / l, with
-    /// dF/de = rho l [k_t |s| (2 e v^T + s I) - k_n N (e v^T + s I)],
-    /// N = |v_n| I + v_n v_n^T / |v_n| and s = v_rel . e. A segment turned
-    /// across the flow catches more of it: on short, light segments this is the stiffest load
-    /// after the tension (its rate (drag / mass) / l grows as 1 / l).
-    #[inline]
-    pub fn segment_direction_derivative<const D: usize>(
-        &self,
-        e: &Vector<D>,
-        v_rel: &Vector<D>,
-        rho_l: f64,
-        length: f64,
-    ) -> Matrix<D> {
-        let eye = Matrix::<D>::identity();
-        let s = v_rel.dot(e);
-        let vn = v_rel - e * s;
-        let vn_norm = vn.norm();
-        let turn = e * v_rel.transpose() + eye * s;
-        let mut de = (e * v_rel.transpose() * 2.0 + eye * s) * (self.kt * s.abs());
-        if vn_norm > 0.0 {
-            de -= (eye * vn_norm + vn * vn.transpose() / vn_norm) * turn * self.kn;
-        }
-        de * (eye - e * e.transpose()) * (rho_l / length)
-    }
 }
 
 /// Drag on the end body in the relative air velocity `v_rel` (m/s), N, for density `rho`
@@ -153,23 +127,6 @@ mod tests {
                     "segment {i}{j}"
                 );
                 assert!((bd[i] - db[(i, j)]).abs() < 1e-9 * db.amax(), "body {i}{j}");
-            }
-        }
-        // The direction derivative: perturb the link vector d = l e, renormalize.
-        let l = 5.5;
-        let dd = law.segment_direction_derivative(&e, &v, 0.9 * l, l);
-        for j in 0..3 {
-            let mut step = Vector::<3>::zeros();
-            step[j] = 1e-6;
-            let at = |d: Vector<3>| law.segment(&d.normalize(), &v, 0.9 * l);
-            let fd = (at(e * l + step) - at(e * l - step)) / 2e-6;
-            for i in 0..3 {
-                assert!(
-                    (fd[i] - dd[(i, j)]).abs() < 1e-8 * dd.amax(),
-                    "direction {i}{j}: {} vs {}",
-                    fd[i],
-                    dd[(i, j)]
-                );
             }
         }
     }
