@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{6f4e95e7-fdf3-657b-54d9-c8c17d7cd762}" description="Finite-segment tether with an end body (rigid links, elastic tension-only segments or the quasi-static continuous shape; lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{02902ca4-727c-b50e-55d6-d65ae0e0fd6d}" description="Finite-segment tether with an end body (rigid links, elastic tension-only segments or the quasi-static continuous shape; lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tether" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -193,7 +193,7 @@
     <ScalarVariable name="tether.slack_segments" valueReference="50" description="segments at zero tension (elastic level; 0 for the rigid and quasi-static levels)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="solver.max_work" valueReference="51" description="work allowed in one communication step before fmi2Discard, in segment evaluations (an evaluation of n segments counts n, an implicit factorization 2 n; 2e8 is about 10 s of CPU): bounds the wall time of one fmi2DoStep" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="solver.max_work" valueReference="51" description="work allowed in one communication step before fmi2Discard, in segment evaluations (an evaluation of n segments counts n, the linear algebra of an implicit trial step 8 n; 2e8 is about 11 s of CPU): bounds the wall time of one fmi2DoStep" causality="parameter" variability="tunable" initial="exact">
       <Real min="1000.0" max="1000000000000000.0" start="200000000.0"/>
     </ScalarVariable>
   </ModelVariables>

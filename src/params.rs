@@ -74,9 +74,10 @@ pub const DEFAULT_AXIAL_STIFFNESS: f64 = 6e5;
 /// (thousands of rad/s) come out overdamped, as numerical modes should.
 pub const DEFAULT_AXIAL_DAMPING: f64 = 3000.0;
 
-/// Default `solver.max_work`, segment evaluations per communication step: about 10 s of CPU
-/// at the 50 ns a segment evaluation takes on this project's 2-core test machine, and 200
-/// times what the paper's hover needs for a 1 s step at 2000 segments.
+/// Default `solver.max_work`, segment evaluations per communication step: about 11 s of CPU
+/// at the 55 ns a segment evaluation takes on this project's 2-core test machine, and about
+/// 1500 times what the paper's hover needs per simulated second at 2000 segments (40
+/// evaluations and 10 implicit steps, 1.4e5 units).
 pub const DEFAULT_MAX_WORK: f64 = 2e8;
 
 /// Largest accepted segment count: beyond it one evaluation's memory and time make no sense

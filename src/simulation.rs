@@ -30,10 +30,24 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Builds the chain and its initial state at `start_time` (s) under `inputs`.
+    /// Builds the chain and its initial state at `start_time` (s) under `inputs`, refusing a
+    /// chain outside the validated envelope (see `TetherModel::check_envelope`).
     pub fn new(params: Parameters, inputs: Inputs, start_time: f64) -> Result<Self, ModelError> {
+        let mut sim = Self::new_unchecked(params, inputs, start_time)?;
+        sim.model
+            .check_envelope(&sim.params, &sim.inputs, &sim.winch)?;
+        Ok(sim)
+    }
+
+    /// [`Simulation::new`] without the envelope check: for measuring the envelope
+    /// (`examples/envelope_scan.rs`); the FMU never calls it.
+    pub fn new_unchecked(
+        params: Parameters,
+        inputs: Inputs,
+        start_time: f64,
+    ) -> Result<Self, ModelError> {
         params.check_consistency()?;
-        let mut model = model::build(&params, &inputs)?;
+        let model = model::build(&params, &inputs)?;
         let winch = Winch {
             nominal: params.length / params.segments as f64,
             min_length: params.min_length,
@@ -44,7 +58,6 @@ impl Simulation {
             remesh_jump: 0.0,
             notices: Vec::new(),
         };
-        model.check_envelope(&params, &inputs, &winch)?;
         Ok(Simulation {
             params,
             model,

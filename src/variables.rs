@@ -809,7 +809,7 @@ pub const VARIABLES: &[Variable] = &[
         None,
         1e3,
         1e15,
-        "work allowed in one communication step before fmi2Discard, in segment evaluations (an evaluation of n segments counts n, an implicit factorization 2 n; 2e8 is about 10 s of CPU): bounds the wall time of one fmi2DoStep",
+        "work allowed in one communication step before fmi2Discard, in segment evaluations (an evaluation of n segments counts n, the linear algebra of an implicit trial step 8 n; 2e8 is about 11 s of CPU): bounds the wall time of one fmi2DoStep",
     ),
 ];
 

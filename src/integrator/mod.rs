@@ -43,9 +43,12 @@ pub trait System {
     }
 }
 
-/// What one factorization of the implicit step costs in right-hand-side evaluations
-/// (measured on the chain: 7.0 us against 3.5-5 us for an evaluation at 100 segments).
-pub const FACTORIZATION_COST: u64 = 2;
+/// What the linear algebra of one implicit trial step (linearization, factorization and the
+/// stage solves) costs in right-hand-side evaluations. Measured on the paper's hover at 2000
+/// segments and 0.1 s steps: 13.4 ms of CPU per simulated second for 40 evaluations in 10
+/// steps, against 55 ns per segment evaluation for the explicit integrator, so the rest is
+/// about 8 evaluations per step.
+pub const FACTORIZATION_COST: u64 = 8;
 
 /// A system whose Jacobian can be approximated and used in linear solves, for
 /// [`Rosenbrock`].

@@ -20,18 +20,20 @@ use crate::payout::{Event, Winch};
 use crate::physics::chain::{Attachment, ChainProperties, Vector, node};
 
 /// Largest body-to-node mass ratio (body.mass over the lightest free node) a dynamic level
-/// accepts. Measured (issue 10) on the hover circle in a 5 m/s wind against the explicit
-/// integrator at 1e-10: up to 1.8e8 the rigid level stays within its tolerance at about ten
-/// times a nominal step's cost; at 1.8e9 the error reached 8 times the tolerance and the cost
-/// 200 times, at 1.8e10 over 1000 times, and at 1.8e11 steps ran for minutes.
+/// accepts. Measured (issue 10, `examples/envelope_scan.rs`: the hover circle in a 5 m/s wind,
+/// 0.02 s steps at the default tolerance, against the explicit integrator at 1e-10): at 1.8e8
+/// the top tension is within 2.6e-8 at 12 times a nominal step's evaluations; at 1.8e9 it is
+/// still right (1.1e-7) but costs 220 times, at 1.8e10 over 1000 times, and at 1.8e11 a
+/// 0.5 s run took a minute (8e6 evaluations).
 pub const MAX_MASS_RATIO: f64 = 1e8;
 
 /// Largest angular frequency of the chain's fastest transverse mode (tension over node mass
-/// and segment length) at the initial state a dynamic level accepts, rad/s. (The elastic
-/// level's axial modes are stiffer still and are not bounded: its implicit steps use their
-/// exact linearization.) Measured as [`MAX_MASS_RATIO`] was: right at 3.6e5 rad/s (0.1 m of tether
-/// in 100 segments), doSteps of seconds at 1.2e6 and of minutes at 3.6e6 (1 cm in 100); the
-/// limit leaves a factor of 3.6 below the last case verified.
+/// and segment length) at the initial state a dynamic level accepts, rad/s. Measured as
+/// [`MAX_MASS_RATIO`] was: within the tolerance up to 3.6e5 rad/s (10 cm of tether in 100
+/// segments: 5.1e-7 at 33 times the nominal cost); at 1.2e6 (3 cm in 100) the top tension
+/// is 2.0e-5 off, twenty times the tolerance, under an OK. The limit leaves a factor of 3.6
+/// below the last case verified right. (The elastic level's axial modes are stiffer still
+/// and are not bounded: its implicit steps use their exact linearization.)
 pub const MAX_FREQUENCY: f64 = 1e5;
 
 /// The node dynamics of one dynamic tether level, in `D` dimensions (2 planar, 3 spatial).
