@@ -13,6 +13,9 @@
 //!   absolute coordinates, or fails and leaves the simulation exactly as it was;
 //! - no doStep spends more work than the budget allows plus one trial step.
 
+mod common;
+
+use common::Rng;
 use nalgebra::Vector3;
 use tether::bytes::{ByteReader, ByteWriter};
 use tether::error::ModelError;
@@ -189,26 +192,6 @@ fn issue_10_work_budget_counts_segment_evaluations() {
         used <= allowed + 6 && used + 6 >= allowed,
         "{used} evaluations for a budget of {budget} segment evaluations at {n} segments"
     );
-}
-
-/// A small deterministic generator (xorshift64*), so a failing case can be replayed by its
-/// index.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    /// Log-uniform in [a, b].
-    fn log(&mut self, a: f64, b: f64) -> f64 {
-        (a.ln() + (b.ln() - a.ln()) * self.next()).exp()
-    }
-    fn pick<T: Copy>(&mut self, xs: &[T]) -> T {
-        xs[((self.next() * xs.len() as f64) as usize).min(xs.len() - 1)]
-    }
 }
 
 /// One random scene; returns (accepted at initialization, doSteps that failed).

@@ -432,50 +432,6 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         })
     }
 
-    /// Refuses a chain outside the validated envelope (see [`MAX_MASS_RATIO`] and
-    /// [`MAX_FREQUENCY`]), judged on the initial state, with the quantity, its value, the limit
-    /// and what to change.
-    fn check_envelope(
-        &mut self,
-        params: &Parameters,
-        inputs: &Inputs,
-        winch: &Winch,
-    ) -> Result<(), ModelError> {
-        let n = self.chain.links();
-        if n > 1 {
-            let lightest = self.chain.masses()[1..n]
-                .iter()
-                .copied()
-                .fold(f64::INFINITY, f64::min);
-            let ratio = params.body_mass / lightest;
-            if ratio > MAX_MASS_RATIO {
-                return Err(ModelError::InconsistentParameters(format!(
-                    "body.mass / node mass = {ratio:.3e} exceeds the validated limit {:.0e} \
-                     (body.mass = {} kg over the lightest node's {lightest:.3e} kg, which is \
-                     tether.linear_density * tether.length / tether.segments): use fewer \
-                     segments or model.tether = 3 (quasi-static)",
-                    MAX_MASS_RATIO, params.body_mass
-                )));
-            }
-        }
-        let _ = self.outputs(inputs, winch);
-        let omega = self.chain.transverse_frequency();
-        if omega > MAX_FREQUENCY {
-            return Err(ModelError::InconsistentParameters(format!(
-                "the chain's fastest transverse mode, {omega:.3e} rad/s at the initial state, exceeds the \
-                 validated limit {MAX_FREQUENCY:.0e} rad/s (it grows as sqrt(tension / (node \
-                 mass * segment length)): segments of {:.3e} m are too short for this load; use \
-                 fewer segments or model.tether = 3 (quasi-static)",
-                self.chain
-                    .lengths()
-                    .iter()
-                    .copied()
-                    .fold(f64::INFINITY, f64::min)
-            )));
-        }
-        Ok(())
-    }
-
     fn outputs(&mut self, inputs: &Inputs, winch: &Winch) -> Outputs {
         let m = D * self.chain.links();
         let att = attachment::<D>(inputs);
@@ -825,13 +781,48 @@ impl<const D: usize, C: NodeModel<D>> TetherModel for Engine<D, C> {
     fn clone_box(&self) -> Box<dyn TetherModel> {
         Box::new(self.clone())
     }
+    /// Refuses a chain outside the validated envelope (see [`MAX_MASS_RATIO`] and
+    /// [`MAX_FREQUENCY`]), judged on the initial state, with the quantity, its value, the limit
+    /// and what to change.
     fn check_envelope(
         &mut self,
         params: &Parameters,
         inputs: &Inputs,
         winch: &Winch,
     ) -> Result<(), ModelError> {
-        Engine::check_envelope(self, params, inputs, winch)
+        let n = self.chain.links();
+        if n > 1 {
+            let lightest = self.chain.masses()[1..n]
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
+            let ratio = params.body_mass / lightest;
+            if ratio > MAX_MASS_RATIO {
+                return Err(ModelError::InconsistentParameters(format!(
+                    "body.mass / node mass = {ratio:.3e} exceeds the validated limit {:.0e} \
+                     (body.mass = {} kg over the lightest node's {lightest:.3e} kg, which is \
+                     tether.linear_density * tether.length / tether.segments): use fewer \
+                     segments or model.tether = 3 (quasi-static)",
+                    MAX_MASS_RATIO, params.body_mass
+                )));
+            }
+        }
+        let _ = Engine::outputs(self, inputs, winch);
+        let omega = self.chain.transverse_frequency();
+        if omega > MAX_FREQUENCY {
+            return Err(ModelError::InconsistentParameters(format!(
+                "the chain's fastest transverse mode, {omega:.3e} rad/s at the initial state, exceeds the \
+                 validated limit {MAX_FREQUENCY:.0e} rad/s (it grows as sqrt(tension / (node \
+                 mass * segment length)): segments of {:.3e} m are too short for this load; use \
+                 fewer segments or model.tether = 3 (quasi-static)",
+                self.chain
+                    .lengths()
+                    .iter()
+                    .copied()
+                    .fold(f64::INFINITY, f64::min)
+            )));
+        }
+        Ok(())
     }
 }
 
