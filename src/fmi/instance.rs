@@ -12,8 +12,12 @@ use crate::error::ModelError;
 use crate::params::{AtmosphereKind, InitMode, Parameters, SolverMethod, TetherLevel};
 use crate::simulation::{InputRates, Inputs, Simulation};
 use crate::variables::{
-    Causality, Initial, Type, Variability, Vr, check_choice, output_rate_value, output_value,
+    Causality, Initial, Type, VARIABLES, Variability, Vr, check_choice, output_rate_value,
+    output_value,
 };
+
+// fmi2SetReal marks the inputs it sets in a u64 by value reference.
+const _: () = assert!(VARIABLES.len() <= 64);
 
 /// The states of the FMI 2.0 Co-Simulation state machine, as bits for masks.
 #[allow(missing_docs)]
@@ -532,7 +536,8 @@ impl Instance {
     /// Sets several Reals at once: all are checked before any takes effect.
     pub fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> FmiResult {
         let (mut p, mut i) = (self.params, self.inputs);
-        let mut set = Vec::new();
+        // Which inputs this call sets, by value reference (a mask: no allocation here).
+        let mut set = 0u64;
         for (&vr, &x) in vrs.iter().zip(values) {
             let v = Self::expect_type(vr, "Real")?;
             self.settable(v)?;
@@ -546,14 +551,14 @@ impl Instance {
             Self::check_range(v, x)?;
             let slot = match input_slot(&mut i, v) {
                 Some(slot) => {
-                    set.push((v, x));
+                    set |= 1 << (v as u32);
                     slot
                 }
                 None => real_parameter_slot(&mut p, v).expect("settable() refused the others"),
             };
             *slot = x;
         }
-        self.commit(p, i, &set);
+        self.commit(p, i, set);
         Ok(Status::Ok)
     }
 
@@ -582,7 +587,7 @@ impl Instance {
                 _ => unreachable!("settable() refused the others"),
             }
         }
-        self.commit(p, self.inputs, &[]);
+        self.commit(p, self.inputs, 0);
         Ok(Status::Ok)
     }
 
@@ -597,14 +602,15 @@ impl Instance {
                 _ => unreachable!("settable() refused the others"),
             }
         }
-        self.commit(p, self.inputs, &[]);
+        self.commit(p, self.inputs, 0);
         Ok(Status::Ok)
     }
 
-    /// Takes checked values into effect. `set` lists the input components the master set;
+    /// Takes checked values into effect. `set` marks (bit = value reference) the input
+    /// components the master set;
     /// after initialization only those replace the simulation's attachment state, while the
     /// others keep following the motion of the last step.
-    fn commit(&mut self, params: Parameters, inputs: Inputs, set: &[(Vr, f64)]) {
+    fn commit(&mut self, params: Parameters, inputs: Inputs, set: u64) {
         let changed_params = params != self.params;
         self.params = params;
         self.inputs = inputs;
@@ -619,9 +625,12 @@ impl Instance {
                     if changed_params {
                         sim.set_tunables(&params);
                     }
-                    let mut effective = *sim.inputs();
-                    for &(v, x) in set {
-                        *input_slot(&mut effective, v).expect("only inputs are listed") = x;
+                    let (mut effective, mut given) = (*sim.inputs(), inputs);
+                    for v in VARIABLES.iter().map(|v| v.vr) {
+                        if set & (1 << (v as u32)) != 0 {
+                            let x = *input_slot(&mut given, v).expect("only inputs are listed");
+                            *input_slot(&mut effective, v).expect("only inputs are listed") = x;
+                        }
                     }
                     sim.set_inputs(effective);
                 }
