@@ -2,8 +2,8 @@
 //! to-node mass ratios), 3 (very short segments) and 8 (the work budget), and a bounded
 //! property-based run over parameters x inputs x step sizes.
 //!
-//! The property run tries `ENVELOPE_CASES` random scenes (default 48 in CI; the longer run is
-//! `ENVELOPE_CASES=400 cargo test --release --test envelope -- --nocapture`). Each scene
+//! The property run tries `ENVELOPE_CASES` random scenes (default 48 in CI, a few seconds; the longer run is
+//! `ENVELOPE_CASES=400 cargo test --release --test envelope -- --nocapture` (about 4 min)). Each scene
 //! draws the level, dimension, segment count, tether and body, wind, an airship motion and a
 //! communication step, and checks:
 //! - initialization either succeeds or refuses with an error naming the envelope's quantity;
@@ -194,6 +194,14 @@ fn issue_10_work_budget_counts_segment_evaluations() {
     );
 }
 
+thread_local! {
+    /// The largest differences from the tight reference seen, with the cases they came from:
+    /// the body position over tolerance x tether length, the top tension over tolerance x
+    /// the larger of the tension and the weight.
+    static WORST: std::cell::Cell<((f64, u64), (f64, u64))> =
+        const { std::cell::Cell::new(((0.0, 0), (0.0, 0))) };
+}
+
 /// One random scene; returns (accepted at initialization, doSteps that failed).
 fn property_case(index: u64) -> (bool, usize) {
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15 ^ (index.wrapping_mul(0x1000_0001) + 1));
@@ -250,15 +258,61 @@ fn property_case(index: u64) -> (bool, usize) {
         Err(e) => panic!("case {index}: {p:?}: initialization failed: {e}"),
     };
     let weight = p.gravity * (p.body_mass + p.linear_density * p.length);
+    // The same scene at a hundred times the accuracy: an OK answer must agree with it.
+    let tight = Parameters {
+        tolerance: (p.tolerance / 100.0).max(1e-11),
+        max_work: 1e9,
+        ..p
+    };
+    let mut reference = Simulation::new(tight, inputs(0.0), 0.0).ok();
     let mut failed = 0;
     for k in 0..6 {
         let t = k as f64 * h;
         sim.set_inputs(inputs(t));
+        if let Some(r) = reference.as_mut() {
+            r.set_inputs(inputs(t));
+            if r.step(h).is_err() {
+                reference = None;
+            }
+        }
         let (out, time, state) = (sim.outputs(), sim.time(), encoded(&sim));
         let before = sim.stats().evaluations;
         match sim.step(h) {
             Ok(()) => {
                 let o = sim.outputs();
+                if let Some(r) = reference.as_mut() {
+                    let ro = r.outputs();
+                    let d = (o.body_position - ro.body_position).norm();
+                    let ratio = d / (p.tolerance * p.length);
+                    // The state is under error control: seen at most 23 x tolerance x length
+                    // after six steps (400 scenes); a hundred leaves room for the error's
+                    // growth over the steps without letting a wrong state through.
+                    assert!(
+                        ratio < 100.0,
+                        "case {index} step {k}: {p:?}: body {:?} vs {:?} at a hundredth of the \
+                         tolerance",
+                        o.body_position,
+                        ro.body_position
+                    );
+                    let scale = ro.top_tension.max(weight);
+                    let tension = (o.top_tension - ro.top_tension).abs() / (p.tolerance * scale);
+                    if std::env::var("ENVELOPE_ONLY").is_ok() {
+                        println!(
+                            "{p:?}\nstep {k} h {h}: T {} vs {}, body {:?} vs {:?}, still {still}",
+                            o.top_tension, ro.top_tension, o.body_position, ro.body_position
+                        );
+                    }
+                    WORST.with(|w| {
+                        let (mut x, mut y) = w.get();
+                        if ratio > x.0 {
+                            x = (ratio, index);
+                        }
+                        if tension > y.0 {
+                            y = (tension, index);
+                        }
+                        w.set((x, y));
+                    });
+                }
                 let finite = o
                     .body_position
                     .iter()
@@ -336,11 +390,19 @@ fn issue_10_property_run_over_parameters_inputs_and_step_sizes() {
         .unwrap_or(48);
     let (mut accepted, mut failed_steps) = (0, 0);
     for i in 0..cases {
+        if std::env::var("ENVELOPE_ONLY").is_ok_and(|c| c != i.to_string()) {
+            continue;
+        }
         let (ok, failed) = property_case(i);
         accepted += ok as usize;
         failed_steps += failed;
     }
     println!(
         "property run: {cases} scenes, {accepted} inside the envelope, {failed_steps} doSteps refused with the state kept"
+    );
+    let ((body, bc), (tension, tc)) = WORST.with(|w| w.get());
+    println!(
+        "largest differences from the tight reference: body {body:.3e} x tolerance x length \
+         (case {bc}), top tension {tension:.3e} x tolerance x max(tension, weight) (case {tc})"
     );
 }
