@@ -2,8 +2,9 @@
 //! to-node mass ratios), 3 (very short segments) and 8 (the work budget), and a bounded
 //! property-based run over parameters x inputs x step sizes.
 //!
-//! The property run tries `ENVELOPE_CASES` random scenes (default 48 in CI, a few seconds; the longer run is
-//! `ENVELOPE_CASES=400 cargo test --release --test envelope -- --nocapture` (about 4 min)). Each scene
+//! The property run tries `ENVELOPE_CASES` random scenes (default 48 in CI, a few seconds;
+//! the longer run, about 4 min, is
+//! `ENVELOPE_CASES=400 cargo test --release --test envelope -- --nocapture`). Each scene
 //! draws the level, dimension, segment count, tether and body, wind, an airship motion and a
 //! communication step, and checks:
 //! - initialization either succeeds or refuses with an error naming the envelope's quantity;
