@@ -26,7 +26,17 @@ pub struct Simulation {
     discarded: Stats,
     /// The model's state at the start of the current step, encoded (a buffer kept between
     /// steps, so saving it allocates nothing once it has grown).
-    backup: Vec<u8>,
+    backup: Scratch,
+}
+
+/// A buffer that is only scratch: a copy of the simulation (an FMU state) starts it empty.
+#[derive(Debug, Default)]
+struct Scratch(Vec<u8>);
+
+impl Clone for Scratch {
+    fn clone(&self) -> Self {
+        Scratch::default()
+    }
 }
 
 impl Simulation {
@@ -66,7 +76,7 @@ impl Simulation {
             cached: None,
             winch,
             discarded: Stats::default(),
-            backup: Vec::new(),
+            backup: Scratch::default(),
         })
     }
 
@@ -144,16 +154,16 @@ impl Simulation {
         let work = self.params.max_work.min(u64::MAX as f64) as u64;
         self.model.set_budget(self.params.max_steps as u64, work);
         let mut saved = ByteWriter {
-            bytes: std::mem::take(&mut self.backup),
+            bytes: std::mem::take(&mut self.backup.0),
         };
         saved.bytes.clear();
         self.model.encode(&mut saved);
-        self.backup = saved.bytes;
+        self.backup.0 = saved.bytes;
         let winch = self.winch.clone();
         let result = self.model.step(t, h, &inputs, rates, tol, &mut self.winch);
         if let Err(e) = result {
             let failed = self.model.stats();
-            match model::decode(&self.params, &mut ByteReader::new(&self.backup)) {
+            match model::decode(&self.params, &mut ByteReader::new(&self.backup.0)) {
                 Ok(model) => self.model = model,
                 Err(why) => {
                     return Err(ModelError::StepFailed {
@@ -241,7 +251,7 @@ impl Simulation {
             cached: None,
             winch,
             discarded: Stats::default(),
-            backup: Vec::new(),
+            backup: Scratch::default(),
         })
     }
 
