@@ -165,6 +165,20 @@ impl<const D: usize> Motion<D> {
     }
 }
 
+impl Motion<3> {
+    /// The inputs `tau` seconds into the step, with the winch rate (m/s) held.
+    pub fn inputs(&self, tau: f64, winch_rate: f64) -> Inputs {
+        let att = self.attachment(tau);
+        Inputs {
+            position: att.position,
+            velocity: att.velocity,
+            acceleration: att.acceleration,
+            wind: self.wind(tau),
+            winch_rate,
+        }
+    }
+}
+
 /// The attachment motion the inputs describe, in the model's space.
 pub fn attachment<const D: usize>(inputs: &Inputs) -> Attachment<D> {
     Attachment {

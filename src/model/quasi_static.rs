@@ -125,14 +125,7 @@ impl QuasiStatic {
     /// The outputs at `inputs` moved `tau` seconds along `motion`, or NaN where no steady
     /// shape exists (no load holds the tether straight: the airship falls freely in still air).
     fn sample(&mut self, inputs: &Inputs, motion: &Motion<3>, tau: f64, rate: f64) -> Outputs {
-        let att = motion.attachment(tau);
-        let moved = Inputs {
-            position: att.position,
-            velocity: att.velocity,
-            acceleration: att.acceleration,
-            wind: motion.wind(tau),
-            winch_rate: inputs.winch_rate,
-        };
+        let moved = motion.inputs(tau, inputs.winch_rate);
         let length = self.length + rate * tau;
         match self.shape(&moved, length) {
             Ok(s) => {
@@ -271,14 +264,7 @@ impl TetherModel for QuasiStatic {
         // The shape at the end of the step under the extrapolated inputs: it must exist (else
         // the step fails, state kept), and its body altitude starts the next solves.
         let motion = Motion::<3>::new(inputs, rates);
-        let att = motion.attachment(h);
-        let at_end = Inputs {
-            position: att.position,
-            velocity: att.velocity,
-            acceleration: att.acceleration,
-            wind: motion.wind(h),
-            winch_rate: inputs.winch_rate,
-        };
+        let at_end = motion.inputs(h, inputs.winch_rate);
         let shape = self
             .shape(&at_end, length)
             .map_err(|reason| ModelError::StepFailed { time: t, reason })?;

@@ -9,9 +9,11 @@
 //! ```
 //!
 //! It is positive definite (J has full row rank while no link has zero length), and irreducibly
-//! diagonally dominant, so the Thomas algorithm needs no pivoting. The same matrix serves the
-//! link tensions (with unit vectors d_k = e_k), the position projection and the velocity
-//! projection, so the three share this one O(n) solver.
+//! diagonally dominant, so the Thomas algorithm needs no pivoting. It serves the position and
+//! the velocity projection (`Chain::project`), where an error along its weak direction moves
+//! only the heavy body, by little. The tensions no longer use it: its condition number grows
+//! as n M / m (body mass over node mass), so `Chain::evaluate` solves them by the
+//! articulated-body recursion instead.
 
 use nalgebra::SVector;
 
