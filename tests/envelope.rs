@@ -299,7 +299,8 @@ fn property_case(index: u64) -> (bool, usize) {
                     let tension = (o.top_tension - ro.top_tension).abs() / (p.tolerance * scale);
                     if std::env::var("ENVELOPE_ONLY").is_ok() {
                         println!(
-                            "{p:?}\nstep {k} h {h}: T {} vs {}, body {:?} vs {:?}, still {still}",
+                            "{p:?}\nwind {wind} speed {speed} accel {accel} omega {omega}\nstep {k} h {h}: T {} \
+                             vs {}, body {:?} vs {:?}, still {still}",
                             o.top_tension, ro.top_tension, o.body_position, ro.body_position
                         );
                     }
