@@ -148,14 +148,16 @@ fn scenes() -> Vec<(&'static str, u64)> {
 /// and again when the tensions moved from the link matrix to the articulated-body recursion
 /// and the implicit solves to elimination from the body up (issue 10, large body-to-node mass
 /// ratios): at most 9.0e-11 m, 9.1e-12 relative against the numbers before, with the same
-/// evaluation counts (`DUMP=dir` writes every number behind each digest, to measure that).
+/// evaluation counts (`DUMP=dir` writes every number behind each digest, to measure that);
+/// and again when the ISA densities moved to a Taylor series about the attachment (issue 13):
+/// at most 5.7e-11 m, 7.5e-11 relative.
 const RECORDED: &[(&str, u64)] = &[
-    ("spatial isa auto", 0x7a7fbcd608dc38ff),
+    ("spatial isa auto", 0x6e63c96ff4ec191d),
     ("planar constant explicit", 0x1ab418758bfdb6d4),
-    ("spatial implicit loose hanging", 0xd703f6524bdac20f),
-    ("payout splits", 0xefa6fafee2590db2),
-    ("reel-in merges", 0x85037067df1b1cd8),
-    ("input jump", 0x2b24eb22b7064b4e),
+    ("spatial implicit loose hanging", 0xaa1f6397a2fe2da2),
+    ("payout splits", 0x5f426893fcb0cf55),
+    ("reel-in merges", 0x25f4c7b036b8bd34),
+    ("input jump", 0xdc1081c9e893f131),
 ];
 
 #[test]

@@ -142,52 +142,188 @@ pub fn isa_density(z: f64) -> f64 {
 /// ISA-1976 densities along a chain: `rho[0]` at `z0` (m) and `rho[i]` at the altitude of node
 /// i, the last component of each `stride`-long entry of `pos` (m), kg/m^3.
 ///
-/// The same values as [`isa_density`] at every node to a few ulp times the node count: where
-/// the whole chain lies in one layer (the usual case), node i follows from node i-1 by the
-/// layer's exact density ratio summed as a series (see [`isa_density_near`]), with one
-/// division per node for the geopotential altitude; anything else goes node by node through
-/// [`isa_density_near`].
-pub fn isa_densities(rho: &mut [f64], z0: f64, pos: &[f64], stride: usize) {
+/// The same values as [`isa_density`] at every node to a few ulp: nodes in the series' layer
+/// within its reach (the usual case: every node of a tether up to a kilometre or more) take
+/// the density's Taylor series (15 multiply-adds, no division); anything else goes node to
+/// node through [`isa_density_near`]. The series is centred on the attachment's altitude
+/// rounded to [`SERIES_GRID`] and kept in `series` while that centre holds, so the values
+/// depend only on the altitudes, never on what was evaluated before.
+pub fn isa_densities(
+    rho: &mut [f64],
+    z0: f64,
+    pos: &[f64],
+    stride: usize,
+    series: &mut DensitySeries,
+) {
     let n = rho.len() - 1;
-    let h0 = geopotential(z0);
-    let i0 = layer_of(h0);
-    let layer = &LAYERS[i0];
-    let top = if i0 + 1 < LAYERS.len() {
-        LAYERS[i0 + 1].h_base
-    } else {
-        f64::INFINITY
-    };
-    rho[0] = isa_density(z0);
-    let (mut h_prev, mut z_prev) = (h0, z0);
-    // Whether node i-1 lies in the layer too (node 0 does by construction): the layer's ratio
-    // needs both ends in it.
-    let mut prev_inside = true;
-    let lapse = layer.lapse;
-    let p = if lapse == 0.0 {
-        0.0
-    } else {
-        -G0 / (R_AIR * lapse) - 1.0
-    };
-    let iso = -G0 / (R_AIR * layer.t_base);
+    let centre = (z0 / SERIES_GRID).round() * SERIES_GRID;
+    if series.z0.to_bits() != centre.to_bits() {
+        *series = DensitySeries::about(centre);
+    }
+    rho[0] = series.at(z0).unwrap_or_else(|| isa_density(z0));
+    let mut z_prev = z0;
     for i in 1..=n {
         let z = pos[stride * i - 1];
-        let h = geopotential(z);
-        let inside = h >= layer.h_base && h < top;
-        let x = if !(inside && prev_inside) {
-            None
-        } else if lapse == 0.0 {
-            Some(iso * (h - h_prev))
-        } else {
-            let u = lapse * (h - h_prev) / (layer.t_base + lapse * (h_prev - layer.h_base));
-            (u.abs() <= 1e-3).then(|| p * ln1p_series(u))
+        rho[i] = match series.at(z) {
+            Some(r) => r,
+            None => isa_density_near(z, z_prev, rho[i - 1]),
         };
-        rho[i] = match x {
-            Some(x) if x.abs() <= 0.04 && rho[i - 1] > 0.0 => rho[i - 1] * exp_series(x),
-            _ => isa_density_near(z, z_prev, rho[i - 1]),
-        };
-        h_prev = h;
         z_prev = z;
-        prev_inside = inside;
+    }
+}
+
+/// Spacing of the altitudes (m) a [`DensitySeries`] is centred on in [`isa_densities`]: far
+/// inside its reach (above a kilometre), so the attachment moving by metres keeps one series.
+pub const SERIES_GRID: f64 = 64.0;
+
+/// Degree of [`DensitySeries`].
+const SERIES_DEGREE: usize = 14;
+
+/// The ISA density as a power series in the geometric altitude difference from a centre,
+/// rho(z0 + d) = rho(z0) sum_k c_k d^k, valid inside the centre's layer within `reach`.
+///
+/// Composed once per chain evaluation from the layer's closed form: the geopotential
+/// difference a d / (1 + b d) (a = R^2 / (R + z0)^2, b = 1 / (R + z0)), then ln(rho / rho0) =
+/// p ln(1 + L dh / T0) (lapse L, p = -g0 / (R_air L) - 1) or -g0 dh / (R_air T) (isothermal),
+/// then its exponential, each by the usual recurrences for series with no constant term.
+/// The reach keeps the first omitted term below 1e-20 relative: where the temperature is
+/// linear, (1 + s)^p with s = L dh / T0 has the terms binom(p, k) s^k, so |s| <=
+/// (1e-20 / |binom(p, 15)|)^(1/15), at most 0.05 (from 0.007 for the 20-32 km layer's
+/// p = -35 to 0.05 for the troposphere's p = 4.26: 1.5 to 2 km); where it is constant,
+/// |g0 dh / (R_air T)| <= 0.2 (0.2^15 / 15! ~ 2.5e-23; 1.3 km).
+#[derive(Clone, Copy, Debug)]
+pub struct DensitySeries {
+    /// Density at the centre, kg/m^3.
+    pub rho0: f64,
+    /// Centre altitude, m (geometric).
+    z0: f64,
+    /// Series coefficients c_1..c_K of rho / rho0 (c_0 = 1), m^-k.
+    c: [f64; SERIES_DEGREE + 1],
+    /// Geometric altitudes (m) the series holds between.
+    lo: f64,
+    hi: f64,
+}
+
+impl Default for DensitySeries {
+    /// No series yet (its centre is NaN, so the first use builds one).
+    fn default() -> Self {
+        DensitySeries {
+            rho0: f64::NAN,
+            z0: f64::NAN,
+            c: [0.0; SERIES_DEGREE + 1],
+            lo: f64::INFINITY,
+            hi: f64::NEG_INFINITY,
+        }
+    }
+}
+
+impl DensitySeries {
+    /// The series about geometric altitude `z0` (m).
+    pub fn about(z0: f64) -> Self {
+        let rho0 = isa_density(z0);
+        let mut series = DensitySeries {
+            rho0,
+            z0,
+            c: [0.0; SERIES_DEGREE + 1],
+            lo: f64::INFINITY,
+            hi: f64::NEG_INFINITY,
+        };
+        if z0 < -5_000.0 || rho0.is_nan() || rho0 <= 0.0 {
+            return series;
+        }
+        let h0 = geopotential(z0);
+        let i = layer_of(h0);
+        let layer = &LAYERS[i];
+        let (r, k) = (EARTH_RADIUS + z0, SERIES_DEGREE);
+        let (a, b) = (EARTH_RADIUS * EARTH_RADIUS / (r * r), 1.0 / r);
+        // dh(d) = a d / (1 + b d) = sum_k a (-b)^(k-1) d^k.
+        let mut dh = [0.0; SERIES_DEGREE + 1];
+        dh[1] = a;
+        for j in 2..=k {
+            dh[j] = -b * dh[j - 1];
+        }
+        // x(d) = ln(rho / rho0), and the geopotential reach (m) of the series.
+        let mut x = [0.0; SERIES_DEGREE + 1];
+        let reach_h = if layer.lapse == 0.0 {
+            let scale = -G0 / (R_AIR * layer.t_base);
+            for j in 1..=k {
+                x[j] = scale * dh[j];
+            }
+            0.2 / scale.abs()
+        } else {
+            let t0 = layer.t_base + layer.lapse * (h0 - layer.h_base);
+            let p = -G0 / (R_AIR * layer.lapse) - 1.0;
+            let s = dh.map(|d| layer.lapse * d / t0);
+            // y = ln(1 + s): (1 + s) y' = s', so j y_j = j s_j - sum_{m<j} m y_m s_(j-m).
+            let mut y = [0.0; SERIES_DEGREE + 1];
+            for j in 1..=k {
+                let mut acc = j as f64 * s[j];
+                for m in 1..j {
+                    acc -= m as f64 * y[m] * s[j - m];
+                }
+                y[j] = acc / j as f64;
+            }
+            for j in 1..=k {
+                x[j] = p * y[j];
+            }
+            let mut binom: f64 = 1.0;
+            for j in 0..=k {
+                binom *= (p - j as f64) / (j + 1) as f64;
+            }
+            let s_max = (1e-20 / binom.abs()).powf(1.0 / (k + 1) as f64).min(0.05);
+            s_max * t0 / layer.lapse.abs()
+        };
+        // E = exp(x): E' = x' E, so j E_j = sum_{m=1..j} m x_m E_(j-m); E_0 = 1.
+        series.c[0] = 1.0;
+        for j in 1..=k {
+            let acc: f64 = (1..=j).map(|m| m as f64 * x[m] * series.c[j - m]).sum();
+            series.c[j] = acc / j as f64;
+        }
+        // The reach in geometric altitude, inside the layer (its bases converted back,
+        // z = R h / (R - h)) and above the standard's -5 km.
+        let geometric = |h: f64| EARTH_RADIUS * h / (EARTH_RADIUS - h);
+        // The lowest altitude the direct formula puts in this layer (the standard's base
+        // pressures are continuous to 1e-7 only, so the two sides of a base differ by that).
+        let lowest_in = |h: f64| {
+            let mut z = geometric(h);
+            while geopotential(z) < h {
+                z = z.next_up();
+            }
+            while geopotential(z.next_down()) >= h {
+                z = z.next_down();
+            }
+            z
+        };
+        let layer_lo = if i == 0 {
+            -5_000.0
+        } else {
+            lowest_in(layer.h_base)
+        };
+        let layer_hi = if i + 1 < LAYERS.len() {
+            lowest_in(LAYERS[i + 1].h_base)
+        } else {
+            f64::INFINITY
+        };
+        // dh = a d / (1 + b d) >= a d / 2 for |b d| < 1, so |d| <= reach_h / a keeps |dh| in
+        // reach up to 1 + b d (b reach ~ 3e-4): shrink by 1 % to stay inside.
+        let reach = 0.99 * reach_h / a;
+        series.lo = (z0 - reach).max(layer_lo);
+        series.hi = (z0 + reach).min(layer_hi);
+        series
+    }
+
+    /// The density at geometric altitude `z` (m), kg/m^3, if the series holds there.
+    #[inline]
+    pub fn at(&self, z: f64) -> Option<f64> {
+        if !(z >= self.lo && z < self.hi) {
+            return None;
+        }
+        let d = z - self.z0;
+        let mut sum = self.c[SERIES_DEGREE];
+        for c in self.c[..SERIES_DEGREE].iter().rev() {
+            sum = sum * d + c;
+        }
+        Some(self.rho0 * sum)
     }
 }
 
@@ -321,13 +457,45 @@ mod tests {
                 })
                 .collect();
             let mut rho = vec![0.0; n + 1];
-            isa_densities(&mut rho, z0, &pos, 2);
-            assert_eq!(rho[0], isa_density(z0));
+            isa_densities(&mut rho, z0, &pos, 2, &mut DensitySeries::default());
+            assert!((rho[0] / isa_density(z0) - 1.0).abs() < 2e-15);
             for k in 1..=n {
                 let err = (rho[k] / isa_density(pos[2 * k - 1]) - 1.0).abs();
                 assert!(err < 5e-14, "z0 {z0}, node {k}: {err:e}");
             }
         }
+    }
+
+    /// The series about a centre matches the direct formula to a few ulp over its whole
+    /// reach, in every layer (centres near bases, mid-layer and at the edges of the reach),
+    /// and declines outside its layer.
+    #[test]
+    fn density_series_matches_direct_formula_over_its_reach() {
+        let mut worst: f64 = 0.0;
+        let mut shortest = f64::INFINITY;
+        for z0 in [
+            -4_900.0, 0.0, 3000.0, 10_990.0, 11_030.0, 15_000.0, 20_100.0, 31_000.0, 40_000.0,
+            47_500.0, 50_000.0, 60_000.0, 75_000.0, 86_500.0, 120_000.0,
+        ] {
+            let series = DensitySeries::about(z0);
+            assert_eq!(series.rho0, isa_density(z0));
+            let (lo, hi) = (series.lo, series.hi);
+            assert!(lo <= z0 && z0 < hi, "{z0}: [{lo}, {hi})");
+            shortest = shortest.min((z0 - lo).max(hi - z0));
+            for j in 0..=1000 {
+                let z = lo + (hi - lo) * j as f64 / 1000.0;
+                if let Some(r) = series.at(z) {
+                    worst = worst.max((r / isa_density(z) - 1.0).abs());
+                }
+            }
+            // Just outside: no answer (the caller falls back to the node-to-node form).
+            assert!(series.at(lo - 1e-3).is_none() && series.at(hi + 1e-9).is_none());
+        }
+        // The direct formula raises a rounded temperature ratio to p (up to -35 in the 20-32
+        // km layer), so it carries itself about |p| ulp: 1.1e-14 is seen there, 2e-15 elsewhere.
+        assert!(worst < 3e-14, "{worst:e}");
+        // Every centre reaches at least a kilometre on one side.
+        assert!(shortest > 1000.0, "{shortest}");
     }
 
     #[test]

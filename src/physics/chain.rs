@@ -8,7 +8,7 @@
 
 use nalgebra::SVector;
 
-use super::atmosphere::{Atmosphere, isa_densities};
+use super::atmosphere::{Atmosphere, DensitySeries, isa_densities};
 use super::implicit::{Linearization, LinkData, Matrix, Singular};
 use super::links::LinkSolver;
 use super::loads::{DragLaw, body_drag, body_drag_derivative};
@@ -104,6 +104,8 @@ struct Workspace<const D: usize> {
     force: Vec<Vector<D>>,
     /// Air density at each node 0..=n, kg/m^3.
     rho: Vec<f64>,
+    /// The ISA density series the last evaluation used (see [`isa_densities`]).
+    series: DensitySeries,
     /// Link tensions T_1..T_n, N (negative: the rigid link pushes).
     tension: Vec<f64>,
     /// Articulated axial mass A_k of each link's lower end with the chain below it, kg.
@@ -126,6 +128,7 @@ impl<const D: usize> Workspace<D> {
             e: vec![Vector::zeros(); n],
             force: vec![Vector::zeros(); n + 1],
             rho: vec![0.0; n + 1],
+            series: DensitySeries::default(),
             tension: vec![0.0; n],
             axial: vec![0.0; n],
             bias: vec![0.0; n],
@@ -431,7 +434,13 @@ impl<const D: usize> Chain<D> {
             self.ws.rho.iter_mut().for_each(|r| *r = rho);
         } else {
             // Node to node from the attachment (see `atmosphere::isa_densities`).
-            isa_densities(&mut self.ws.rho, att.position[D - 1], pos, D);
+            isa_densities(
+                &mut self.ws.rho,
+                att.position[D - 1],
+                pos,
+                D,
+                &mut self.ws.series,
+            );
         }
         let law = DragLaw::of(p);
         let mut v_prev = att.velocity;

@@ -32,7 +32,7 @@
 
 use nalgebra::SMatrix;
 
-use super::atmosphere::isa_densities;
+use super::atmosphere::{DensitySeries, isa_densities};
 use super::chain::{
     Attachment, ChainProperties, Vector, lumped_mass, node, transverse_frequency, up,
     with_new_top_node,
@@ -80,6 +80,8 @@ struct Workspace<const D: usize> {
     force: Vec<Vector<D>>,
     /// Air density at nodes 0..=n, kg/m^3.
     rho: Vec<f64>,
+    /// The ISA density series the last evaluation used (see [`isa_densities`]).
+    series: DensitySeries,
     /// Position Jacobian G of each segment's pull S = T e, N/m.
     g: Vec<Matrix<D>>,
     /// Velocity Jacobian of each segment's pull and half its drag, N s/m, as it enters the
@@ -105,6 +107,7 @@ impl<const D: usize> Workspace<D> {
             active: vec![false; n],
             force: vec![Vector::zeros(); n + 1],
             rho: vec![0.0; n + 1],
+            series: DensitySeries::default(),
             g: zeros.clone(),
             h: zeros.clone(),
             dm: zeros.clone(),
@@ -274,7 +277,13 @@ impl<const D: usize> ElasticChain<D> {
                 let rho = p.atmosphere.density(0.0);
                 self.ws.rho.iter_mut().for_each(|r| *r = rho);
             } else {
-                isa_densities(&mut self.ws.rho, att.position[D - 1], pos, D);
+                isa_densities(
+                    &mut self.ws.rho,
+                    att.position[D - 1],
+                    pos,
+                    D,
+                    &mut self.ws.series,
+                );
             }
             let law = DragLaw::of(&p);
             let mut v_prev = att.velocity;
