@@ -11,6 +11,7 @@ use crate::model::{self, TetherModel};
 use crate::params::Parameters;
 use crate::payout::Winch;
 
+use crate::model::io::Motion;
 pub use crate::model::io::{InputRates, Inputs, OutputRates, Outputs};
 
 /// A running tether simulation.
@@ -276,13 +277,10 @@ impl Simulation {
     /// Moves the attachment and wind inputs along the motion of a step of `tau` seconds, so
     /// that inputs the master does not set again continue that motion.
     fn advance_inputs(&mut self, tau: f64, rates: &InputRates) {
-        let i = &mut self.inputs;
-        let (a, j, s) = (i.acceleration, rates.jerk, rates.snap);
-        let (t2, t3, t4) = (tau * tau, tau * tau * tau, tau * tau * tau * tau);
-        i.position += i.velocity * tau + a * (t2 / 2.0) + j * (t3 / 6.0) + s * (t4 / 24.0);
-        i.velocity += a * tau + j * (t2 / 2.0) + s * (t3 / 6.0);
-        i.acceleration += j * tau + s * (t2 / 2.0);
-        i.wind += rates.wind_rate * tau;
+        // The very numbers the step's own motion ended at (Motion::attachment), so a model can
+        // tell that the inputs continue its state exactly.
+        let winch_rate = self.inputs.winch_rate;
+        self.inputs = Motion::<3>::new(&self.inputs, rates).inputs(tau, winch_rate);
     }
 
     /// Takes the warnings raised since the last call (winch limits, slack episodes).

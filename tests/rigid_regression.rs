@@ -150,14 +150,16 @@ fn scenes() -> Vec<(&'static str, u64)> {
 /// ratios): at most 9.0e-11 m, 9.1e-12 relative against the numbers before, with the same
 /// evaluation counts (`DUMP=dir` writes every number behind each digest, to measure that);
 /// and again when the ISA densities moved to a Taylor series about the attachment (issue 13):
-/// at most 5.7e-11 m, 7.5e-11 relative.
+/// at most 5.7e-11 m, 7.5e-11 relative; and again when the outputs and the start of a step
+/// stopped projecting a state already on the constraints (issue 13): at most 2.5e-12 m,
+/// 1.4e-14 relative, the same evaluation counts.
 const RECORDED: &[(&str, u64)] = &[
-    ("spatial isa auto", 0x6e63c96ff4ec191d),
-    ("planar constant explicit", 0x1ab418758bfdb6d4),
-    ("spatial implicit loose hanging", 0xaa1f6397a2fe2da2),
-    ("payout splits", 0x5f426893fcb0cf55),
-    ("reel-in merges", 0x25f4c7b036b8bd34),
-    ("input jump", 0xdc1081c9e893f131),
+    ("spatial isa auto", 0xe8e73633182f8a03),
+    ("planar constant explicit", 0xebbd4578e71b5f28),
+    ("spatial implicit loose hanging", 0xf451b2162e29a4a5),
+    ("payout splits", 0xc98459ff7171e576),
+    ("reel-in merges", 0xd18723c672b40fc4),
+    ("input jump", 0x07c524b30c21f761),
 ];
 
 #[test]

@@ -196,6 +196,27 @@ impl<const D: usize> Anchor<D> {
         }
     }
 
+    /// True when `att` is exactly (bit for bit) the attachment position and velocity of this
+    /// anchor: a state consistent with the anchor is then on the constraints at `att` already
+    /// (every state an engine holds is: projected at initialization and at the end of every
+    /// step, and the inputs after a step are the very numbers its motion ended at).
+    fn holds(&self, att: &Attachment<D>) -> bool {
+        let same = |a: &Vector<D>, b: &Vector<D>| {
+            a.iter()
+                .zip(b.iter())
+                .all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        same(&att.position, &self.position) && same(&att.velocity, &self.velocity)
+    }
+
+    /// True when a rigid chain consistent with this anchor needs no projection at the
+    /// attachment `att` beyond moving with it: the velocity mismatch is at most a thousandth
+    /// of `allowed` (m/s, the integrators' velocity error at the tolerance), so the impulse a
+    /// projection would apply changes no node's velocity by more than that.
+    fn continued_by<C: NodeModel<D>>(&self, _chain: &C, att: &Attachment<D>, allowed: f64) -> bool {
+        C::RIGID && (att.velocity - self.velocity).amax() <= 1e-3 * allowed
+    }
+
     /// Moves a state consistent with this anchor to the master's attachment `att`.
     ///
     /// A rigid level always moves the whole chain by the position mismatch (its velocity
@@ -297,6 +318,12 @@ fn shift<const D: usize>(y: &mut [f64], att: &Attachment<D>, sign: f64) {
             chunk_v[c] += sign * att.velocity[c];
         }
     }
+}
+
+/// The velocity error (m/s) the integrators allow per node at tolerance 1 on a tether of
+/// `length` m: its free-fall speed sqrt(g L), at least 1 m/s.
+fn velocity_scale(gravity: f64, length: f64) -> f64 {
+    (gravity * length).sqrt().max(1.0)
 }
 
 impl<const D: usize, C: NodeModel<D>> StepSystem<'_, D, C> {
@@ -410,13 +437,19 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
     fn new(params: &Parameters, inputs: &Inputs) -> Result<Self, ModelError> {
         let n = params.segments as usize;
         let l = params.length / n as f64;
-        let chain = C::build(params, vec![l; n]);
+        let mut chain = C::build(params, vec![l; n]);
         let mut y = vec![0.0; 2 * D * n];
         let att = attachment::<D>(inputs);
         let wind = embed::<D>(&inputs.wind);
         {
             let (pos, vel) = y.split_at_mut(D * n);
             chain.initial_state(params, &att, &wind, pos, vel)?;
+        }
+        {
+            // Projected once here, so that every state the engine holds is on the constraints
+            // at its anchor (which lets the outputs skip a projection, see `Engine::outputs`).
+            let (pos, vel) = y.split_at_mut(D * n);
+            chain.project(&att, pos, vel);
         }
         let drift = chain.length_error(&att, &y[..D * n]);
         Ok(Engine {
@@ -436,12 +469,16 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         let m = D * self.chain.links();
         let att = attachment::<D>(inputs);
         let rate = winch.effective_rate(inputs.winch_rate, self.chain.total_length());
+        let continued =
+            self.anchor.holds(&att) && rate.to_bits() == self.chain.top_rate().to_bits();
         self.chain.set_top(self.chain.lengths()[0], rate, 0.0);
         let wind = embed::<D>(&inputs.wind);
         self.scratch.copy_from_slice(&self.y);
         let (pos, vel) = self.scratch.split_at_mut(m);
-        self.anchor.follow(&self.chain, &att, pos);
-        self.chain.project(&att, pos, vel);
+        if !continued {
+            self.anchor.follow(&self.chain, &att, pos);
+            self.chain.project(&att, pos, vel);
+        }
         self.chain.evaluate(&att, &wind, pos, vel, &mut self.acc);
         let top = lift(&self.chain.top_force(&att));
         let last = self.chain.links() - 1;
@@ -624,9 +661,21 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                 winch.at_limit = false;
             }
             let l1 = self.chain.lengths()[0];
+            let same_rate = rate.to_bits() == self.chain.top_rate().to_bits();
             self.chain.set_top(l1, rate, 0.0);
             let att = motion.attachment(tau);
-            self.project(&att);
+            let scale = velocity_scale(self.chain.properties().gravity, length);
+            if tau == 0.0 && same_rate && self.anchor.continued_by(&self.chain, &att, tol * scale) {
+                // Inputs that continue the last step's motion to a thousandth of the
+                // velocity tolerance: the chain moves with the attachment (exact for the
+                // rigid level's lengths) and the projection, an impulse of at most that
+                // size, is left to the step's own projection at its end.
+                let m = D * self.chain.links();
+                translate(&mut self.y[..m], &(att.position - self.anchor.position));
+                self.anchor = Anchor::at(&att, self.anchor.span);
+            } else {
+                self.project(&att);
+            }
             if rate == 0.0 && inputs.winch_rate != 0.0 && !winch.at_limit {
                 // The limit was reached exactly at the end of the last step: stop here.
                 let limit = if inputs.winch_rate < 0.0 {
@@ -650,7 +699,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                     motion,
                     t0: 0.0,
                     pos_scale: length,
-                    vel_scale: (self.chain.properties().gravity * length).sqrt().max(1.0),
+                    vel_scale: velocity_scale(self.chain.properties().gravity, length),
                     top_length: l1,
                     top_t0: tau,
                     top_rate: rate,
