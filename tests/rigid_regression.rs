@@ -152,15 +152,14 @@ fn scenes() -> Vec<(&'static str, u64)> {
 /// and again when the ISA densities moved to a Taylor series about the attachment (issue 13):
 /// at most 5.7e-11 m, 7.5e-11 relative; and again when the outputs and the start of a step
 /// stopped projecting a state already on the constraints (issue 13): at most 2.5e-12 m,
-/// 1.4e-14 relative, the same evaluation counts; and again for link directions by one
-/// division per link (issue 13): at most 8.5e-11 m.
+/// 1.4e-14 relative, the same evaluation counts.
 const RECORDED: &[(&str, u64)] = &[
-    ("spatial isa auto", 0x77356a7a48c99666),
-    ("planar constant explicit", 0x5a3bfcaa3b1bfffe),
-    ("spatial implicit loose hanging", 0x77292bfc7a4fd248),
-    ("payout splits", 0x2a60aa79d0de6638),
-    ("reel-in merges", 0x5d4586edfbf9d8d3),
-    ("input jump", 0x3b145276ad507227),
+    ("spatial isa auto", 0xe8e73633182f8a03),
+    ("planar constant explicit", 0xebbd4578e71b5f28),
+    ("spatial implicit loose hanging", 0xf451b2162e29a4a5),
+    ("payout splits", 0xc98459ff7171e576),
+    ("reel-in merges", 0xd18723c672b40fc4),
+    ("input jump", 0x07c524b30c21f761),
 ];
 
 #[test]

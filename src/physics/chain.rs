@@ -464,9 +464,7 @@ impl<const D: usize> Chain<D> {
         let mut prev = att.position;
         for k in 0..self.links() {
             let r = node::<D>(pos, k);
-            // One division per link, not one per component as `normalize` takes.
-            let d = r - prev;
-            self.ws.e[k] = d * (1.0 / d.norm());
+            self.ws.e[k] = (r - prev).normalize();
             prev = r;
         }
     }
