@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{02902ca4-727c-b50e-55d6-d65ae0e0fd6d}" description="Finite-segment tether with an end body (rigid links, elastic tension-only segments or the quasi-static continuous shape; lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{5d76e22c-70a0-6abb-b840-44338317be0a}" description="Finite-segment tether with an end body (rigid links, elastic tension-only segments or the quasi-static continuous shape; lumped masses, gravity and air drag), attached to a moving airship" author="The Tether developers" version="0.1.0" copyright="Copyright (c) 2026 The Tether developers" license="MIT" generationTool="tether 0.1.0 (src/model_description.rs)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tether" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -13,6 +13,7 @@
     </Unit>
     <Unit name="m">
       <BaseUnit m="1"/>
+      <DisplayUnit name="km" factor="0.001"/>
     </Unit>
     <Unit name="m/s">
       <BaseUnit m="1" s="-1"/>
@@ -25,6 +26,7 @@
     </Unit>
     <Unit name="N">
       <BaseUnit kg="1" m="1" s="-2"/>
+      <DisplayUnit name="kN" factor="0.001"/>
     </Unit>
     <Unit name="N.s">
       <BaseUnit kg="1" m="1" s="-1"/>
@@ -47,7 +49,7 @@
       <Real unit="m" min="-10000000.0" max="10000000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="airship.z" valueReference="2" description="attachment point altitude above mean sea level" causality="input" variability="continuous">
-      <Real unit="m" min="-10000000.0" max="10000000.0" start="0.0"/>
+      <Real unit="m" displayUnit="km" min="-10000000.0" max="10000000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="airship.vx" valueReference="3" description="attachment point velocity, x" causality="input" variability="continuous">
       <Real unit="m/s" min="-10000.0" max="10000.0" start="0.0"/>
@@ -86,7 +88,7 @@
       <Real unit="m"/>
     </ScalarVariable>
     <ScalarVariable name="body.z" valueReference="15" description="end body altitude" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+      <Real unit="m" displayUnit="km"/>
     </ScalarVariable>
     <ScalarVariable name="body.vx" valueReference="16" description="end body velocity, x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
@@ -98,22 +100,22 @@
       <Real unit="m/s"/>
     </ScalarVariable>
     <ScalarVariable name="top.fx" valueReference="19" description="force of the tether on the airship at the attachment, x" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N"/>
+      <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
     <ScalarVariable name="top.fy" valueReference="20" description="force of the tether on the airship at the attachment, y" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N"/>
+      <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
     <ScalarVariable name="top.fz" valueReference="21" description="force of the tether on the airship at the attachment, z" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N"/>
+      <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
     <ScalarVariable name="top.tension" valueReference="22" description="magnitude of the top force" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N"/>
+      <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
     <ScalarVariable name="tether.length" valueReference="23" description="deployed (unstretched) length; its start value is the initial length" causality="output" variability="continuous" initial="exact">
       <Real unit="m" min="0.001" max="1000000.0" start="550.0"/>
     </ScalarVariable>
     <ScalarVariable name="tether.min_tension" valueReference="24" description="smallest link tension; &lt; 0: the rigid model is pushing (slack)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N"/>
+      <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
     <ScalarVariable name="tether.linear_density" valueReference="25" description="tether mass per unit length (0.03 kg per 5.5 m, the paper&apos;s)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/m" min="0.0" max="10000.0" start="0.005454545454545454"/>
@@ -188,7 +190,7 @@
       <Real unit="N.s" min="0.0" max="1000000000000.0" start="3000.0"/>
     </ScalarVariable>
     <ScalarVariable name="tether.max_tension" valueReference="49" description="largest segment tension (where snap loads show)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N"/>
+      <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
     <ScalarVariable name="tether.slack_segments" valueReference="50" description="segments at zero tension (elastic level; 0 for the rigid and quasi-static levels)" causality="output" variability="discrete" initial="calculated">
       <Integer/>

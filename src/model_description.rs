@@ -2,17 +2,38 @@
 //!
 //! The GUID is a hash of the generated text (with a placeholder where the GUID goes), so any
 //! change to the interface changes the GUID, and the binary, which computes the same hash at
-//! fmi2Instantiate, refuses a description that does not belong to it.
+//! fmi2Instantiate, refuses a description that does not belong to it. The packaged copy also
+//! carries `generationDateAndTime` (the commit time, so the build is reproducible); that one
+//! attribute is left out of the hashed text and of the checked-in copy, so the GUID changes with
+//! the interface, not with every commit, and serialized FMU states stay valid across commits
+//! that do not change the interface.
 
 use quick_xml::Writer;
 use std::io;
 
-use crate::variables::{Causality, Initial, Type, VARIABLES, Variability, Variable, start_value};
+use crate::variables::{
+    Causality, DISPLAY_UNITS, Initial, Type, VARIABLES, Variability, Variable, display_unit,
+    start_value,
+};
 
 /// `modelIdentifier`: the shared library's base name.
 pub const MODEL_IDENTIFIER: &str = "tether";
 /// `modelName`.
 pub const MODEL_NAME: &str = "Tether";
+/// `author`.
+pub const AUTHOR: &str = "The Tether developers";
+/// `copyright`.
+pub const COPYRIGHT: &str = "Copyright (c) 2026 The Tether developers";
+/// `license`: the crate's SPDX expression (the text is in the FMU's documentation/licenses).
+pub const LICENSE: &str = env!("CARGO_PKG_LICENSE");
+/// `version`: the crate's version.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+/// `generationTool`.
+pub const GENERATION_TOOL: &str = concat!(
+    "tether ",
+    env!("CARGO_PKG_VERSION"),
+    " (src/model_description.rs)"
+);
 
 /// Co-simulation capability flags, as declared in the XML and honoured by the binary.
 pub mod capabilities {
@@ -125,6 +146,9 @@ fn write_variable(w: &mut Writer<Vec<u8>>, v: &Variable) -> io::Result<()> {
         if let Some(u) = v.unit {
             t = t.with_attribute(("unit", u));
         }
+        if let Some(d) = display_unit(v.vr) {
+            t = t.with_attribute(("displayUnit", d));
+        }
         let (min, max) = (
             v.min.map(|x| fmt_number(v.ty, x)),
             v.max.map(|x| fmt_number(v.ty, x)),
@@ -175,21 +199,29 @@ fn write_unknowns(w: &mut Writer<Vec<u8>>, list: &[&Variable], with_deps: bool) 
     Ok(())
 }
 
-fn generate(guid: &str) -> io::Result<String> {
+/// The XML with `guid`, and `generationDateAndTime` where `generated` gives one.
+fn generate(guid: &str, generated: Option<&str>) -> io::Result<String> {
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
     w.write_event(quick_xml::events::Event::Decl(
         quick_xml::events::BytesDecl::new("1.0", Some("UTF-8"), None),
     ))?;
-    let version = concat!("tether ", env!("CARGO_PKG_VERSION"));
     let description = "Finite-segment tether with an end body (rigid links, elastic tension-only segments or the quasi-static continuous shape; lumped masses, gravity and air drag), \
                        attached to a moving airship";
-    w.create_element("fmiModelDescription")
+    let mut root = w
+        .create_element("fmiModelDescription")
         .with_attribute(("fmiVersion", "2.0"))
         .with_attribute(("modelName", MODEL_NAME))
         .with_attribute(("guid", guid))
         .with_attribute(("description", description))
-        .with_attribute(("generationTool", version))
-        .with_attribute(("variableNamingConvention", "structured"))
+        .with_attribute(("author", AUTHOR))
+        .with_attribute(("version", VERSION))
+        .with_attribute(("copyright", COPYRIGHT))
+        .with_attribute(("license", LICENSE))
+        .with_attribute(("generationTool", GENERATION_TOOL));
+    if let Some(date) = generated {
+        root = root.with_attribute(("generationDateAndTime", date));
+    }
+    root.with_attribute(("variableNamingConvention", "structured"))
         .with_attribute(("numberOfEventIndicators", "0"))
         .write_inner_content(|w| {
             let order = capabilities::MAX_OUTPUT_DERIVATIVE_ORDER.to_string();
@@ -229,7 +261,17 @@ fn generate(guid: &str) -> io::Result<String> {
                                         base = base.with_attribute((*attr, val.as_str()));
                                     }
                                 }
-                                base.write_empty().map(|_| ())
+                                base.write_empty()?;
+                                for (_, display, factor) in
+                                    DISPLAY_UNITS.iter().filter(|d| d.0 == *name)
+                                {
+                                    let factor = crate::variables::format_real(*factor);
+                                    w.create_element("DisplayUnit")
+                                        .with_attribute(("name", *display))
+                                        .with_attribute(("factor", factor.as_str()))
+                                        .write_empty()?;
+                                }
+                                Ok(())
                             })?;
                     }
                     Ok(())
@@ -294,7 +336,7 @@ fn fnv1a(seed: u64, bytes: &[u8]) -> u64 {
 
 /// The GUID of this build's interface.
 pub fn guid() -> String {
-    let text = generate(GUID_PLACEHOLDER).expect("writing to memory cannot fail");
+    let text = generate(GUID_PLACEHOLDER, None).expect("writing to memory cannot fail");
     let (a, b) = (
         fnv1a(0, text.as_bytes()),
         fnv1a(0x9e37_79b9_7f4a_7c15, text.as_bytes()),
@@ -309,9 +351,15 @@ pub fn guid() -> String {
     )
 }
 
-/// The complete modelDescription.xml.
+/// modelDescription.xml without `generationDateAndTime`: the checked-in copy.
 pub fn model_description() -> String {
-    generate(&guid()).expect("writing to memory cannot fail")
+    generate(&guid(), None).expect("writing to memory cannot fail")
+}
+
+/// modelDescription.xml as packaged: [`model_description`] with `generationDateAndTime`
+/// (an xs:dateTime in UTC, `YYYY-MM-DDThh:mm:ssZ`), where the packager knows one.
+pub fn packaged_model_description(generated: Option<&str>) -> String {
+    generate(&guid(), generated).expect("writing to memory cannot fail")
 }
 
 #[cfg(test)]
@@ -336,5 +384,18 @@ mod tests {
     fn guid_is_stable_and_embedded() {
         assert_eq!(guid(), guid());
         assert!(model_description().contains(&guid()));
+    }
+
+    /// The packaged copy differs from the checked-in one by the date attribute alone, and the
+    /// date does not move the GUID.
+    #[test]
+    fn generation_date_is_outside_the_guid() {
+        let date = "2026-12-15T09:35:46Z";
+        let packaged = packaged_model_description(Some(date));
+        assert!(packaged.contains(&format!("generationDateAndTime=\"{date}\"")));
+        assert!(packaged.contains(&guid()));
+        let attribute = format!(" generationDateAndTime=\"{date}\"");
+        assert_eq!(packaged.replacen(&attribute, "", 1), model_description());
+        assert_eq!(packaged_model_description(None), model_description());
     }
 }

@@ -850,9 +850,45 @@ pub fn format_real(x: f64) -> String {
     format!("{x:?}")
 }
 
+/// Display units, as (unit, display unit, factor): the display value is factor x the value
+/// in the unit (FMI 2.0, 2.2.2). Declared in the XML's UnitDefinitions.
+pub const DISPLAY_UNITS: &[(&str, &str, f64)] = &[("m", "km", 1e-3), ("N", "kN", 1e-3)];
+
+/// The unit a tool shows a variable in by default, where engineers read it in another than
+/// its SI unit: kN for the top force and the tensions, km for the altitudes (the interface has
+/// no angles, so no deg). Each is one of [`DISPLAY_UNITS`] for the variable's unit.
+pub fn display_unit(vr: Vr) -> Option<&'static str> {
+    match vr {
+        Vr::AirshipZ | Vr::BodyZ => Some("km"),
+        Vr::TopFx
+        | Vr::TopFy
+        | Vr::TopFz
+        | Vr::TopTension
+        | Vr::TetherMinTension
+        | Vr::TetherMaxTension => Some("kN"),
+        _ => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn display_units_are_declared_for_their_unit() {
+        for v in VARIABLES {
+            if let Some(d) = display_unit(v.vr) {
+                assert!(
+                    DISPLAY_UNITS
+                        .iter()
+                        .any(|(u, n, _)| Some(*u) == v.unit && *n == d),
+                    "{}: display unit {d} is not declared for unit {:?}",
+                    v.name,
+                    v.unit
+                );
+            }
+        }
+    }
 
     #[test]
     fn table_index_is_the_value_reference() {
