@@ -1,6 +1,8 @@
 /* A small FMI 2.0 Co-Simulation master for Tether.fmu, written against the standard's headers
- * only (FMPy ships them): it loads tether.so with dlopen, looks every function it calls up by
- * name, runs the hover scene through a full life cycle and writes the outputs as CSV.
+ * only (FMPy ships them): it loads tether.so with dlopen (tether.dll with LoadLibrary where
+ * built for Windows, by mingw-w64: tests/python/test_platforms.py runs it under wine), looks
+ * every function it calls up by name, runs the hover scene through a full life cycle and
+ * writes the outputs as CSV.
  *
  *   importer <tether.so> <guid> <out.csv> <input vrs> <output vrs> <segments vr> [steps] [h]
  *
@@ -33,7 +35,6 @@
  */
 #define _XOPEN_SOURCE 700 /* realpath, dlopen */
 
-#include <dlfcn.h>
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
@@ -43,6 +44,50 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
+
+/* The shared library: dlopen and friends, or their Windows counterparts. */
+#ifdef _WIN32
+#include <windows.h>
+typedef HMODULE Library;
+static Library open_library(const char *path) { return LoadLibraryA(path); }
+static void *library_symbol(Library lib, const char *name) {
+    FARPROC f = GetProcAddress(lib, name);
+    void *sym;
+    memcpy(&sym, &f, sizeof sym); /* a function pointer as a void * (same size on Win64) */
+    return sym;
+}
+static int close_library(Library lib) { return FreeLibrary(lib) ? 0 : -1; }
+static const char *library_error(void) {
+    static char text[64];
+    snprintf(text, sizeof text, "Windows error %lu", (unsigned long)GetLastError());
+    return text;
+}
+/* The absolute path, malloc'd, with '/' as the separator. */
+static char *absolute_path(const char *path) {
+    char *p = _fullpath(NULL, path, 0), *q;
+    for (q = p; q != NULL && *q != '\0'; q++) {
+        if (*q == '\\') {
+            *q = '/';
+        }
+    }
+    return p;
+}
+/* file:///C:/... */
+#define URI_PREFIX "file:///"
+#else
+#include <dlfcn.h>
+typedef void *Library;
+static Library open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
+static void *library_symbol(Library lib, const char *name) {
+    dlerror();
+    return dlsym(lib, name);
+}
+static int close_library(Library lib) { return dlclose(lib); }
+static const char *library_error(void) { return dlerror(); }
+static char *absolute_path(const char *path) { return realpath(path, NULL); }
+/* file:///tmp/... (the path's own '/' is the third) */
+#define URI_PREFIX "file://"
+#endif
 
 #define N_IN 9
 #define N_OUT 12
@@ -159,12 +204,10 @@ static int check(fmi2Status s, const char *call) {
 
 #define CALL(expr) check((expr), #expr)
 
-static int load_symbol(void *lib, const char *name, void *dest, size_t size) {
-    void *sym;
-    dlerror();
-    sym = dlsym(lib, name);
+static int load_symbol(Library lib, const char *name, void *dest, size_t size) {
+    void *sym = library_symbol(lib, name);
     if (sym == NULL) {
-        const char *why = dlerror();
+        const char *why = library_error();
         fprintf(stderr, "importer: dlsym(%s) failed: %s\n", name, why ? why : "NULL symbol");
         return 0;
     }
@@ -178,7 +221,7 @@ static int load_symbol(void *lib, const char *name, void *dest, size_t size) {
     return 1;
 }
 
-static int load_api(void *lib, Api *api) {
+static int load_api(Library lib, Api *api) {
     int ok = 1;
 #define LOAD(field) ok &= load_symbol(lib, "fmi2" #field, &api->field, sizeof api->field)
     LOAD(GetTypesPlatform);
@@ -240,7 +283,7 @@ static int parse_vrs(const char *text, fmi2ValueReference *vr, size_t n, const c
 static char *resource_uri(const char *so) {
     static const char hex[] = "0123456789ABCDEF";
     const char *const suffix = "/resources";
-    char *path = realpath(so, NULL);
+    char *path = absolute_path(so);
     char *uri, *q;
     size_t k, len;
     int up;
@@ -258,18 +301,18 @@ static char *resource_uri(const char *so) {
         *slash = '\0';
     }
     len = strlen(path);
-    uri = malloc(strlen("file://") + 3 * len + strlen(suffix) + 1);
+    uri = malloc(strlen(URI_PREFIX) + 3 * len + strlen(suffix) + 1);
     if (uri == NULL) {
         free(path);
         return NULL;
     }
     q = uri;
-    memcpy(q, "file://", 7);
-    q += 7;
+    memcpy(q, URI_PREFIX, strlen(URI_PREFIX));
+    q += strlen(URI_PREFIX);
     for (k = 0; k < len; k++) {
         unsigned char c = (unsigned char)path[k];
         if ((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
-            c == '-' || c == '.' || c == '_' || c == '~' || c == '/') {
+            c == '-' || c == '.' || c == '_' || c == '~' || c == '/' || c == ':') {
             *q++ = (char)c;
         } else {
             *q++ = '%';
@@ -323,7 +366,7 @@ int main(int argc, char **argv) {
     fmi2ValueReference in_vr[N_IN], out_vr[N_OUT], seg_vr;
     long steps = 500;
     double h = 0.02;
-    void *lib = NULL;
+    Library lib = NULL;
     Api api;
     Environment env = {0, 0, 0};
     fmi2CallbackFunctions callbacks;
@@ -378,9 +421,9 @@ int main(int argc, char **argv) {
     n_ahead = steps - save_at < ROLLBACK_STEPS ? steps - save_at : ROLLBACK_STEPS;
 
     /* ---- load ---- */
-    lib = dlopen(so_path, RTLD_NOW | RTLD_LOCAL);
+    lib = open_library(so_path);
     if (lib == NULL) {
-        fprintf(stderr, "importer: dlopen(%s) failed: %s\n", so_path, dlerror());
+        fprintf(stderr, "importer: dlopen(%s) failed: %s\n", so_path, library_error());
         return 1;
     }
     if (!load_api(lib, &api)) {
@@ -574,8 +617,8 @@ unload:
     }
     free(ahead);
     free(uri);
-    if (c == NULL && dlclose(lib) != 0) {
-        fprintf(stderr, "importer: dlclose failed: %s\n", dlerror());
+    if (c == NULL && close_library(lib) != 0) {
+        fprintf(stderr, "importer: dlclose failed: %s\n", library_error());
         failed = 1;
     }
     if (env.bad_messages > 0) {

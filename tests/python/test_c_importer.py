@@ -42,16 +42,20 @@ def require(tool):
     return path
 
 
-@pytest.fixture(scope="module")
-def importer(tmp_path_factory):
-    """The importer, compiled warning-free (-Werror) with the standard headers."""
-    cc = require("cc")
-    exe = str(tmp_path_factory.mktemp("importer") / "importer")
-    cmd = [cc, *CFLAGS, "-I", FMI_HEADERS, IMPORTER_C, "-ldl", "-lm", "-o", exe]
+def compile_c(cc, source, exe, *flags):
+    """Compiles `source` to `exe` warning-free (-Werror) with the standard headers."""
+    cmd = [require(cc), *CFLAGS, "-I", FMI_HEADERS, source, *flags, "-o", exe]
     done = subprocess.run(cmd, capture_output=True, text=True)
     assert done.returncode == 0 and not done.stderr, (
         f"{' '.join(cmd)} failed ({done.returncode}):\n{done.stderr}")
     return exe
+
+
+@pytest.fixture(scope="module")
+def importer(tmp_path_factory):
+    """The importer, compiled warning-free (-Werror) with the standard headers."""
+    exe = str(tmp_path_factory.mktemp("importer") / "importer")
+    return compile_c("cc", IMPORTER_C, exe, "-ldl", "-lm")
 
 
 @pytest.fixture(scope="module")
@@ -72,8 +76,12 @@ def vrs(md, names):
     return [by_name[n].valueReference for n in names]
 
 
-def importer_args(importer, unzipped, md, csv_path, steps, h=H, guid=None):
-    so = os.path.join(unzipped, "binaries", "linux64", md.coSimulation.modelIdentifier + ".so")
+def importer_args(importer, unzipped, md, csv_path, steps, h=H, guid=None, so=None):
+    """The importer's command line; `so` is the library's path as the importer sees it (by
+    default the unzipped FMU's linux64 library)."""
+    if so is None:
+        so = os.path.join(unzipped, "binaries", "linux64",
+                          md.coSimulation.modelIdentifier + ".so")
     join = lambda xs: ",".join(str(x) for x in xs)  # noqa: E731
     return [importer, so, md.guid if guid is None else guid, str(csv_path),
             join(vrs(md, INPUTS9)), join(vrs(md, OUTPUTS)), join(vrs(md, ["tether.segments"])),
