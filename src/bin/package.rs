@@ -11,6 +11,9 @@
 //! `package --host` (what `build/package --host` runs, the inner loop) packages only the
 //! host's `target/release/libtether.so` as linux64.
 //!
+//! Beside Tether.fmu go the FMI cross-check files of the hover scene (`Tether_in.csv`,
+//! `Tether_ref.csv`, `Tether_ref.opt`, `Tether_cmp.csv`, `README.md`).
+//!
 //! `generationDateAndTime` comes from the environment variable
 //! `TETHER_GENERATION_DATE_AND_TIME` (build/package sets it to the commit time); without it
 //! the attribute is left out (it is optional), never taken from the clock.
@@ -59,6 +62,16 @@ const HOST_ONLY: &[Binary] = &[Binary {
 /// Where the aarch64 Linux FMU goes, under the target directory.
 const AARCH64_FMU: &str = "fmu/aarch64-linux/Tether.fmu";
 
+/// The FMI cross-check files written beside Tether.fmu, from modelDescription/crosscheck/
+/// (build/crosscheck.py writes them; the README there names the tolerances).
+const CROSS_CHECK: &[&str] = &[
+    "Tether_in.csv",
+    "Tether_ref.csv",
+    "Tether_ref.opt",
+    "Tether_cmp.csv",
+    "README.md",
+];
+
 /// The files every FMU carries besides its libraries: (path in the FMU, bytes).
 struct Common {
     files: Vec<(String, Vec<u8>)>,
@@ -99,6 +112,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!("wrote {}", aarch64.display());
     }
     println!("wrote {}", fmu.display());
+    for name in CROSS_CHECK {
+        std::fs::copy(
+            root.join("modelDescription/crosscheck").join(name),
+            out_dir.join(name),
+        )?;
+    }
     Ok(())
 }
 
