@@ -34,22 +34,22 @@ struct Binary {
 /// Tether.fmu's libraries in a full build.
 const ALL_PLATFORMS: &[Binary] = &[
     Binary {
-        built: "x86_64-unknown-linux-gnu/release/libtether.so",
+        built: "zig/x86_64-unknown-linux-gnu/release/libtether.so",
         packaged: "binaries/linux64/tether.so",
     },
     Binary {
-        built: "x86_64-pc-windows-gnu/release/tether.dll",
+        built: "mingw/x86_64-pc-windows-gnu/release/tether.dll",
         packaged: "binaries/win64/tether.dll",
     },
     Binary {
-        built: "universal2-apple-darwin/release/libtether.dylib",
+        built: "zig/universal2-apple-darwin/release/libtether.dylib",
         packaged: "binaries/darwin64/tether.dylib",
     },
 ];
 
 /// The aarch64 Linux FMU's library.
 const AARCH64_LINUX: &[Binary] = &[Binary {
-    built: "aarch64-unknown-linux-gnu/release/libtether.so",
+    built: "zig/aarch64-unknown-linux-gnu/release/libtether.so",
     packaged: "binaries/linux64/tether.so",
 }];
 
