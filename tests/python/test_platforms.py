@@ -222,7 +222,7 @@ def test_linux_glibc_baseline(fmu, tmp_path, full_fmu):
 
 def test_darwin_slices_minimum_and_exports(unzipped, linux_exports):
     """darwin64/tether.dylib is universal (x86_64 and arm64), each slice built for macOS 11.0
-    at the least, and each exports the same 34 fmi2 functions as linux64. It cannot be loaded
+    at the least, named @rpath/tether.dylib, and each exports the same 34 fmi2 functions as linux64. It cannot be loaded
     here (no macOS): this is what binutils/llvm can read.
 
     zig's Mach-O linker ignores the exported-symbols list rustc passes, so the dylib also
@@ -236,6 +236,9 @@ def test_darwin_slices_minimum_and_exports(unzipped, linux_exports):
     assert sorted(slices) == ["arm64", "x86_64"], headers[:400]
     minimums = re.findall(r"cmd LC_BUILD_VERSION.*?platform (\w+).*?minos (\S+)", headers, re.S)
     assert minimums == [("macos", MACOS_MINIMUM)] * 2, minimums
+    # its install name is not the build directory's path
+    install_names = re.findall(r"cmd LC_ID_DYLIB.*?name (\S+)", headers, re.S)
+    assert install_names == ["@rpath/tether.dylib"] * 2, install_names
     toolchain = {"___dso_handle", "___isOSVersionAtLeast", "___isPlatformVersionAtLeast",
                  "__mh_dylib_header", "_rust_eh_personality"}
     for arch in ("x86_64", "arm64"):
