@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{02902ca4-727c-b50e-55d6-d65ae0e0fd6d}" description="Finite-segment tether with an end body (rigid links, elastic tension-only segments or the quasi-static continuous shape; lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{246a978b-54bb-be76-a6e9-4c1596fad415}" description="Finite-segment tether with an end body (rigid links, elastic tension-only segments or the quasi-static continuous shape; lumped masses, gravity and air drag), attached to a moving airship" generationTool="tether 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tether" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -195,6 +195,105 @@
     </ScalarVariable>
     <ScalarVariable name="solver.max_work" valueReference="51" description="work allowed in one communication step before fmi2Discard, in segment evaluations (an evaluation of n segments counts n, the linear algebra of an implicit trial step 8 n; 2e8 is about 11 s of CPU): bounds the wall time of one fmi2DoStep" causality="parameter" variability="tunable" initial="exact">
       <Real min="1000.0" max="1000000000000000.0" start="200000000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[0].x" valueReference="52" description="tether point at s / L = 0.0 of the deployed length (the attachment), x" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[0].y" valueReference="53" description="tether point at s / L = 0.0 of the deployed length (the attachment), y" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[0].z" valueReference="54" description="tether point at s / L = 0.0 of the deployed length (the attachment), z" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[1].x" valueReference="55" description="tether point at s / L = 0.1 of the deployed length, x" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[1].y" valueReference="56" description="tether point at s / L = 0.1 of the deployed length, y" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[1].z" valueReference="57" description="tether point at s / L = 0.1 of the deployed length, z" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[2].x" valueReference="58" description="tether point at s / L = 0.2 of the deployed length, x" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[2].y" valueReference="59" description="tether point at s / L = 0.2 of the deployed length, y" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[2].z" valueReference="60" description="tether point at s / L = 0.2 of the deployed length, z" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[3].x" valueReference="61" description="tether point at s / L = 0.3 of the deployed length, x" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[3].y" valueReference="62" description="tether point at s / L = 0.3 of the deployed length, y" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[3].z" valueReference="63" description="tether point at s / L = 0.3 of the deployed length, z" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[4].x" valueReference="64" description="tether point at s / L = 0.4 of the deployed length, x" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[4].y" valueReference="65" description="tether point at s / L = 0.4 of the deployed length, y" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[4].z" valueReference="66" description="tether point at s / L = 0.4 of the deployed length, z" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[5].x" valueReference="67" description="tether point at s / L = 0.5 of the deployed length, x" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[5].y" valueReference="68" description="tether point at s / L = 0.5 of the deployed length, y" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[5].z" valueReference="69" description="tether point at s / L = 0.5 of the deployed length, z" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[6].x" valueReference="70" description="tether point at s / L = 0.6 of the deployed length, x" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[6].y" valueReference="71" description="tether point at s / L = 0.6 of the deployed length, y" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[6].z" valueReference="72" description="tether point at s / L = 0.6 of the deployed length, z" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[7].x" valueReference="73" description="tether point at s / L = 0.7 of the deployed length, x" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[7].y" valueReference="74" description="tether point at s / L = 0.7 of the deployed length, y" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[7].z" valueReference="75" description="tether point at s / L = 0.7 of the deployed length, z" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[8].x" valueReference="76" description="tether point at s / L = 0.8 of the deployed length, x" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[8].y" valueReference="77" description="tether point at s / L = 0.8 of the deployed length, y" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[8].z" valueReference="78" description="tether point at s / L = 0.8 of the deployed length, z" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[9].x" valueReference="79" description="tether point at s / L = 0.9 of the deployed length, x" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[9].y" valueReference="80" description="tether point at s / L = 0.9 of the deployed length, y" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[9].z" valueReference="81" description="tether point at s / L = 0.9 of the deployed length, z" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[10].x" valueReference="82" description="tether point at s / L = 1.0 of the deployed length (the body), x" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[10].y" valueReference="83" description="tether point at s / L = 1.0 of the deployed length (the body), y" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.shape[10].z" valueReference="84" description="tether point at s / L = 1.0 of the deployed length (the body), z" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

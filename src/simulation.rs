@@ -7,7 +7,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::ModelError;
 use crate::integrator::Stats;
-use crate::model::{self, TetherModel};
+use crate::model::{self, SHAPE_POINTS, TetherModel};
 use crate::params::Parameters;
 use crate::payout::Winch;
 
@@ -21,6 +21,8 @@ pub struct Simulation {
     time: f64,
     inputs: Inputs,
     cached: Option<Outputs>,
+    /// The shape at the current time and inputs, once read (cleared with `cached`).
+    shape: Option<[Vector3<f64>; SHAPE_POINTS]>,
     winch: Winch,
     /// Work of failed steps, whose model state was put back (not part of the FMU state).
     discarded: Stats,
@@ -74,6 +76,7 @@ impl Simulation {
             time: start_time,
             inputs,
             cached: None,
+            shape: None,
             winch,
             discarded: Stats::default(),
             backup: Scratch::default(),
@@ -107,7 +110,7 @@ impl Simulation {
     pub fn set_inputs(&mut self, inputs: Inputs) {
         if inputs != self.inputs {
             self.inputs = inputs;
-            self.cached = None;
+            self.invalidate();
         }
     }
 
@@ -121,7 +124,26 @@ impl Simulation {
         self.params.max_work = params.max_work;
         self.params.axial_damping = params.axial_damping;
         self.model.set_tunables(&self.params);
+        self.invalidate();
+    }
+
+    /// Forgets the outputs and the shape computed for the previous time or inputs.
+    fn invalidate(&mut self) {
         self.cached = None;
+        self.shape = None;
+    }
+
+    /// The tether's shape at the current time and inputs (see [`TetherModel::shape`]): the
+    /// points at s / L = k / 10 from the attachment to the body, m. Computed on the first read
+    /// after a step or a change of inputs, into fixed storage.
+    pub fn shape(&mut self) -> &[Vector3<f64>; SHAPE_POINTS] {
+        if self.shape.is_none() {
+            let mut points = [Vector3::zeros(); SHAPE_POINTS];
+            let inputs = self.inputs;
+            self.model.shape(&inputs, &self.winch, &mut points);
+            self.shape = Some(points);
+        }
+        self.shape.as_ref().expect("just computed")
     }
 
     /// The outputs at the current time and inputs.
@@ -187,7 +209,7 @@ impl Simulation {
                 e => e,
             });
         }
-        self.cached = None;
+        self.invalidate();
         // The time the inputs moved on, s: h itself, not (t + h) - t, which at a Unix-time
         // clock (1.7e9 s) is h rounded to 2.4e-7 s.
         self.time = t + h;
@@ -249,6 +271,7 @@ impl Simulation {
             time,
             inputs,
             cached: None,
+            shape: None,
             winch,
             discarded: Stats::default(),
             backup: Scratch::default(),

@@ -62,6 +62,39 @@ pub enum Vr {
     TetherMaxTension,
     TetherSlackSegments,
     SolverMaxWork,
+    TetherShape0X,
+    TetherShape0Y,
+    TetherShape0Z,
+    TetherShape1X,
+    TetherShape1Y,
+    TetherShape1Z,
+    TetherShape2X,
+    TetherShape2Y,
+    TetherShape2Z,
+    TetherShape3X,
+    TetherShape3Y,
+    TetherShape3Z,
+    TetherShape4X,
+    TetherShape4Y,
+    TetherShape4Z,
+    TetherShape5X,
+    TetherShape5Y,
+    TetherShape5Z,
+    TetherShape6X,
+    TetherShape6Y,
+    TetherShape6Z,
+    TetherShape7X,
+    TetherShape7Y,
+    TetherShape7Z,
+    TetherShape8X,
+    TetherShape8Y,
+    TetherShape8Z,
+    TetherShape9X,
+    TetherShape9Y,
+    TetherShape9Z,
+    TetherShape10X,
+    TetherShape10Y,
+    TetherShape10Z,
 }
 
 impl Vr {
@@ -420,6 +453,34 @@ const fn local(
         depends_on: &[],
         choices: &[],
     }
+}
+
+/// A point of the tether's shape (a Real local in metres): `tether.shape[k].x|y|z` at
+/// s / L = k / 10 along the deployed (unstretched) length, interpolated along the level's
+/// discrete shape; computed when read (see [`shape_point_of`]).
+const fn shape_point(vr: Vr, name: &'static str, description: &'static str) -> Variable {
+    Variable {
+        vr,
+        name,
+        ty: Type::Real,
+        causality: C::Local,
+        variability: V::Continuous,
+        initial: Some(Initial::Calculated),
+        unit: Some("m"),
+        min: None,
+        max: None,
+        description,
+        depends_on: &[],
+        choices: &[],
+    }
+}
+
+/// Where `v` is a shape point: (k, component), the point tether.shape[k] (s / L = k / 10)
+/// and the axis (0 x, 1 y, 2 z).
+pub fn shape_point_of(v: Vr) -> Option<(usize, usize)> {
+    let first = Vr::TetherShape0X as usize;
+    let i = (v as usize).checked_sub(first)?;
+    (i < 3 * crate::model::SHAPE_POINTS).then_some((i / 3, i % 3))
 }
 
 /// Every variable, indexed by value reference.
@@ -811,6 +872,171 @@ pub const VARIABLES: &[Variable] = &[
         1e15,
         "work allowed in one communication step before fmi2Discard, in segment evaluations (an evaluation of n segments counts n, the linear algebra of an implicit trial step 8 n; 2e8 is about 11 s of CPU): bounds the wall time of one fmi2DoStep",
     ),
+    shape_point(
+        Vr::TetherShape0X,
+        "tether.shape[0].x",
+        "tether point at s / L = 0.0 of the deployed length (the attachment), x",
+    ),
+    shape_point(
+        Vr::TetherShape0Y,
+        "tether.shape[0].y",
+        "tether point at s / L = 0.0 of the deployed length (the attachment), y",
+    ),
+    shape_point(
+        Vr::TetherShape0Z,
+        "tether.shape[0].z",
+        "tether point at s / L = 0.0 of the deployed length (the attachment), z",
+    ),
+    shape_point(
+        Vr::TetherShape1X,
+        "tether.shape[1].x",
+        "tether point at s / L = 0.1 of the deployed length, x",
+    ),
+    shape_point(
+        Vr::TetherShape1Y,
+        "tether.shape[1].y",
+        "tether point at s / L = 0.1 of the deployed length, y",
+    ),
+    shape_point(
+        Vr::TetherShape1Z,
+        "tether.shape[1].z",
+        "tether point at s / L = 0.1 of the deployed length, z",
+    ),
+    shape_point(
+        Vr::TetherShape2X,
+        "tether.shape[2].x",
+        "tether point at s / L = 0.2 of the deployed length, x",
+    ),
+    shape_point(
+        Vr::TetherShape2Y,
+        "tether.shape[2].y",
+        "tether point at s / L = 0.2 of the deployed length, y",
+    ),
+    shape_point(
+        Vr::TetherShape2Z,
+        "tether.shape[2].z",
+        "tether point at s / L = 0.2 of the deployed length, z",
+    ),
+    shape_point(
+        Vr::TetherShape3X,
+        "tether.shape[3].x",
+        "tether point at s / L = 0.3 of the deployed length, x",
+    ),
+    shape_point(
+        Vr::TetherShape3Y,
+        "tether.shape[3].y",
+        "tether point at s / L = 0.3 of the deployed length, y",
+    ),
+    shape_point(
+        Vr::TetherShape3Z,
+        "tether.shape[3].z",
+        "tether point at s / L = 0.3 of the deployed length, z",
+    ),
+    shape_point(
+        Vr::TetherShape4X,
+        "tether.shape[4].x",
+        "tether point at s / L = 0.4 of the deployed length, x",
+    ),
+    shape_point(
+        Vr::TetherShape4Y,
+        "tether.shape[4].y",
+        "tether point at s / L = 0.4 of the deployed length, y",
+    ),
+    shape_point(
+        Vr::TetherShape4Z,
+        "tether.shape[4].z",
+        "tether point at s / L = 0.4 of the deployed length, z",
+    ),
+    shape_point(
+        Vr::TetherShape5X,
+        "tether.shape[5].x",
+        "tether point at s / L = 0.5 of the deployed length, x",
+    ),
+    shape_point(
+        Vr::TetherShape5Y,
+        "tether.shape[5].y",
+        "tether point at s / L = 0.5 of the deployed length, y",
+    ),
+    shape_point(
+        Vr::TetherShape5Z,
+        "tether.shape[5].z",
+        "tether point at s / L = 0.5 of the deployed length, z",
+    ),
+    shape_point(
+        Vr::TetherShape6X,
+        "tether.shape[6].x",
+        "tether point at s / L = 0.6 of the deployed length, x",
+    ),
+    shape_point(
+        Vr::TetherShape6Y,
+        "tether.shape[6].y",
+        "tether point at s / L = 0.6 of the deployed length, y",
+    ),
+    shape_point(
+        Vr::TetherShape6Z,
+        "tether.shape[6].z",
+        "tether point at s / L = 0.6 of the deployed length, z",
+    ),
+    shape_point(
+        Vr::TetherShape7X,
+        "tether.shape[7].x",
+        "tether point at s / L = 0.7 of the deployed length, x",
+    ),
+    shape_point(
+        Vr::TetherShape7Y,
+        "tether.shape[7].y",
+        "tether point at s / L = 0.7 of the deployed length, y",
+    ),
+    shape_point(
+        Vr::TetherShape7Z,
+        "tether.shape[7].z",
+        "tether point at s / L = 0.7 of the deployed length, z",
+    ),
+    shape_point(
+        Vr::TetherShape8X,
+        "tether.shape[8].x",
+        "tether point at s / L = 0.8 of the deployed length, x",
+    ),
+    shape_point(
+        Vr::TetherShape8Y,
+        "tether.shape[8].y",
+        "tether point at s / L = 0.8 of the deployed length, y",
+    ),
+    shape_point(
+        Vr::TetherShape8Z,
+        "tether.shape[8].z",
+        "tether point at s / L = 0.8 of the deployed length, z",
+    ),
+    shape_point(
+        Vr::TetherShape9X,
+        "tether.shape[9].x",
+        "tether point at s / L = 0.9 of the deployed length, x",
+    ),
+    shape_point(
+        Vr::TetherShape9Y,
+        "tether.shape[9].y",
+        "tether point at s / L = 0.9 of the deployed length, y",
+    ),
+    shape_point(
+        Vr::TetherShape9Z,
+        "tether.shape[9].z",
+        "tether point at s / L = 0.9 of the deployed length, z",
+    ),
+    shape_point(
+        Vr::TetherShape10X,
+        "tether.shape[10].x",
+        "tether point at s / L = 1.0 of the deployed length (the body), x",
+    ),
+    shape_point(
+        Vr::TetherShape10Y,
+        "tether.shape[10].y",
+        "tether point at s / L = 1.0 of the deployed length (the body), y",
+    ),
+    shape_point(
+        Vr::TetherShape10Z,
+        "tether.shape[10].z",
+        "tether point at s / L = 1.0 of the deployed length (the body), z",
+    ),
 ];
 
 /// Start value of a variable as it appears in the XML, from the default parameters.
@@ -916,5 +1142,25 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The shape points' rows follow `shape_point_of`: tether.shape[k].x, .y, .z at k / 10.
+    #[test]
+    fn shape_points_are_named_by_their_fraction() {
+        let shape: Vec<_> = VARIABLES
+            .iter()
+            .filter(|v| v.name.starts_with("tether.shape["))
+            .collect();
+        assert_eq!(shape.len(), 3 * crate::model::SHAPE_POINTS);
+        for v in shape {
+            let (k, c) = shape_point_of(v.vr).expect("a shape point");
+            assert_eq!(v.name, format!("tether.shape[{k}].{}", ["x", "y", "z"][c]));
+            assert_eq!(
+                (v.ty, v.causality, v.unit),
+                (Type::Real, C::Local, Some("m"))
+            );
+        }
+        assert_eq!(shape_point_of(Vr::SolverMaxWork), None);
+        assert_eq!(shape_point_of(Vr::BodyX), None);
     }
 }

@@ -73,7 +73,8 @@ const INPUTS: [Vr; 9] = [
     Vr::WindVz,
 ];
 
-const OUTPUTS: [Vr; 8] = [
+/// The outputs read, and shape points (computed when read, into fixed storage: issue 12).
+const OUTPUTS: [Vr; 11] = [
     Vr::BodyX,
     Vr::BodyZ,
     Vr::BodyVx,
@@ -82,6 +83,9 @@ const OUTPUTS: [Vr; 8] = [
     Vr::TopFz,
     Vr::TopTension,
     Vr::TetherMinTension,
+    Vr::TetherShape0X,
+    Vr::TetherShape5X,
+    Vr::TetherShape7Z,
 ];
 
 fn circle(t: f64) -> [f64; 9] {

@@ -13,11 +13,23 @@ use crate::params::{AtmosphereKind, InitMode, Parameters, SolverMethod, TetherLe
 use crate::simulation::{InputRates, Inputs, Simulation};
 use crate::variables::{
     Causality, Initial, Type, VARIABLES, Variability, Vr, check_choice, output_rate_value,
-    output_value,
+    output_value, shape_point_of,
 };
 
-// fmi2SetReal marks the inputs it sets in a u64 by value reference.
-const _: () = assert!(VARIABLES.len() <= 64);
+/// True when every input's value reference is below 64: fmi2SetReal marks the inputs it sets
+/// in a u64 by value reference (no allocation), so inputs must keep the low references; the
+/// variables beyond (outputs, parameters, locals) are never marked.
+const fn inputs_fit_the_mask() -> bool {
+    let mut i = 0;
+    while i < VARIABLES.len() {
+        if matches!(VARIABLES[i].causality, Causality::Input) && VARIABLES[i].vr as u32 >= 64 {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+const _: () = assert!(inputs_fit_the_mask());
 
 /// The states of the FMI 2.0 Co-Simulation state machine, as bits for masks.
 #[allow(missing_docs)]
@@ -458,8 +470,11 @@ impl Instance {
             }
             Vr::SolverLengthError => self.simulation()?.length_error(),
             Vr::WinchRemeshJump => self.simulation()?.remesh().1,
-            _ => output_value(&self.simulation()?.outputs(), v)
-                .expect("every other Real is an output"),
+            _ => match shape_point_of(v) {
+                Some((k, axis)) => self.simulation()?.shape()[k][axis],
+                None => output_value(&self.simulation()?.outputs(), v)
+                    .expect("every other Real is an output"),
+            },
         })
     }
 
@@ -626,7 +641,8 @@ impl Instance {
                         sim.set_tunables(&params);
                     }
                     let (mut effective, mut given) = (*sim.inputs(), inputs);
-                    for v in VARIABLES.iter().map(|v| v.vr) {
+                    let inputs = VARIABLES.iter().filter(|v| v.causality == Causality::Input);
+                    for v in inputs.map(|v| v.vr) {
                         if set & (1 << (v as u32)) != 0 {
                             let x = *input_slot(&mut given, v).expect("only inputs are listed");
                             *input_slot(&mut effective, v).expect("only inputs are listed") = x;

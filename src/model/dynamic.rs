@@ -9,9 +9,9 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::TetherModel;
 use super::io::{InputRates, Inputs, Motion, OutputRates, Outputs, attachment, embed, lift};
 use super::stepper::Stepper;
+use super::{SHAPE_POINTS, TetherModel, shape_fraction};
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::ModelError;
 use crate::integrator::{Linearized, Stats, System};
@@ -534,6 +534,35 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         jac
     }
 
+    /// The shape at the inputs: the outputs' positions (the state moved to the attachment and
+    /// projected, left in `scratch` by [`Engine::outputs`]), interpolated linearly in the
+    /// material coordinate between node 0 (the attachment) and node n (the body).
+    fn shape(&mut self, inputs: &Inputs, winch: &Winch, points: &mut [Vector3<f64>; SHAPE_POINTS]) {
+        self.outputs(inputs, winch);
+        let n = self.chain.links();
+        let att = attachment::<D>(inputs).position;
+        let pos = &self.scratch[..D * n];
+        let at = |k: usize| if k == 0 { att } else { node::<D>(pos, k - 1) };
+        let total = self.chain.total_length();
+        // (j, s_j): the segment from node j to j + 1 and the material coordinate of node j.
+        let (mut j, mut s_j) = (0, 0.0);
+        for (k, p) in points.iter_mut().enumerate() {
+            *p = lift(&match k {
+                0 => att,
+                k if k == SHAPE_POINTS - 1 => at(n),
+                k => {
+                    let s = shape_fraction(k) * total;
+                    while j + 1 < n && s_j + self.chain.lengths()[j] < s {
+                        s_j += self.chain.lengths()[j];
+                        j += 1;
+                    }
+                    let u = ((s - s_j) / self.chain.lengths()[j]).clamp(0.0, 1.0);
+                    at(j) + (at(j + 1) - at(j)) * u
+                }
+            });
+        }
+    }
+
     fn node_positions(&self) -> Vec<Vector3<f64>> {
         (0..self.chain.links())
             .map(|k| lift(&node::<D>(&self.y, k)))
@@ -769,6 +798,9 @@ impl<const D: usize, C: NodeModel<D>> TetherModel for Engine<D, C> {
     }
     fn node_positions(&self) -> Vec<Vector3<f64>> {
         Engine::node_positions(self)
+    }
+    fn shape(&mut self, inputs: &Inputs, winch: &Winch, points: &mut [Vector3<f64>; SHAPE_POINTS]) {
+        Engine::shape(self, inputs, winch, points)
     }
     fn energy(&self) -> f64 {
         let m = self.y.len() / 2;

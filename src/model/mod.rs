@@ -30,6 +30,14 @@ use crate::physics::chain::Chain;
 use crate::physics::elastic::ElasticChain;
 use io::{InputRates, Inputs, OutputRates, Outputs};
 
+/// Points of the shape a level reports: s / L = k / (SHAPE_POINTS - 1), k = 0 .. 10.
+pub const SHAPE_POINTS: usize = 11;
+
+/// The shape points' fractions of the deployed length, k / (SHAPE_POINTS - 1).
+pub fn shape_fraction(k: usize) -> f64 {
+    k as f64 / (SHAPE_POINTS - 1) as f64
+}
+
 /// One tether level: its state between communication points, stepped by the simulation.
 pub trait TetherModel: std::fmt::Debug + Send {
     /// The outputs at the current state for the inputs `inputs`.
@@ -60,6 +68,12 @@ pub trait TetherModel: std::fmt::Debug + Send {
     fn length_error(&self) -> f64;
     /// Positions of nodes 1..n as 3-D vectors, m (the level's discrete shape).
     fn node_positions(&self) -> Vec<Vector3<f64>>;
+    /// The tether's shape at the current state for the inputs `inputs`, as the outputs see it
+    /// (the last point is the body's position output): the points at s / L =
+    /// [`shape_fraction`] of the deployed (unstretched) length from the attachment, m. A
+    /// discrete level interpolates linearly between its nodes in the material coordinate (its
+    /// own shape is that polygon); the points go into `points`, nothing is allocated.
+    fn shape(&mut self, inputs: &Inputs, winch: &Winch, points: &mut [Vector3<f64>; SHAPE_POINTS]);
     /// Mechanical energy of the state, J.
     fn energy(&self) -> f64;
     /// Appends the state to a serialized FMU state (read back by [`decode`]).

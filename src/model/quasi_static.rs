@@ -18,8 +18,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::TetherModel;
 use super::io::{InputRates, Inputs, Motion, OutputRates, Outputs, attachment, embed, lift};
+use super::{SHAPE_POINTS, TetherModel};
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::ModelError;
 use crate::integrator::Stats;
@@ -295,6 +295,24 @@ impl TetherModel for QuasiStatic {
     /// The last shape's points at s / L = 0.1, ..., 1 from the attachment (the body last).
     fn node_positions(&self) -> Vec<Vector3<f64>> {
         self.points.iter().skip(1).copied().collect()
+    }
+
+    /// The steady shape's own points at s / L = 0, 0.1, ..., 1 for these inputs (solved as
+    /// the outputs are; NaN where no steady shape exists).
+    fn shape(
+        &mut self,
+        inputs: &Inputs,
+        _winch: &Winch,
+        points: &mut [Vector3<f64>; SHAPE_POINTS],
+    ) {
+        // (The inherent `QuasiStatic::shape`: the solve, from the step's body altitude.)
+        let solved = QuasiStatic::shape(self, inputs, self.length);
+        for (k, p) in points.iter_mut().enumerate() {
+            *p = match &solved {
+                Ok(s) => s.points[k],
+                Err(_) => Vector3::repeat(f64::NAN),
+            };
+        }
     }
 
     /// No dynamics: the level tracks no energy (0).
