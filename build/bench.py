@@ -81,7 +81,8 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "tests", "python"))
 sys.path.insert(0, HERE)
-from tetherfmu import ROOT, Tether  # noqa: E402
+from tether_fmu import Tether  # noqa: E402
+from tetherfmu import ROOT  # noqa: E402
 import drop  # noqa: E402
 
 OUT = os.path.join(ROOT, "out", "bench")

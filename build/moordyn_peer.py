@@ -55,7 +55,7 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "tests", "python"))
-from tetherfmu import Tether  # noqa: E402
+from tether_fmu import Tether  # noqa: E402
 
 # ---- the scene ---------------------------------------------------------------------------
 LENGTH = 550.0

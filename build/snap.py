@@ -20,7 +20,8 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests", "python"))
-from tetherfmu import ROOT, Tether  # noqa: E402
+from tether_fmu import Tether  # noqa: E402
+from tetherfmu import ROOT  # noqa: E402
 
 G = 9.80665
 STEP = 0.02

@@ -7,7 +7,11 @@ import sys
 import pytest
 
 sys.path.insert(0, os.path.dirname(__file__))
-from tetherfmu import FMU_PATH, Tether  # noqa: E402
+from tether_fmu import Tether  # noqa: E402
+from tetherfmu import FMU_PATH  # noqa: E402
+
+# The package's Tether defaults to the FMU under test.
+os.environ.setdefault("TETHER_FMU", FMU_PATH)
 
 
 @pytest.fixture(scope="session")

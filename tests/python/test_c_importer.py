@@ -18,7 +18,7 @@ import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import fmi2True
 
-from tetherfmu import OUTPUTS, Tether, circle, fmi2LastSuccessfulTime
+from tether_fmu import OUTPUTS, Tether, circle, fmi2LastSuccessfulTime
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 IMPORTER_C = os.path.join(HERE, "..", "c", "importer.c")

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from tetherfmu import circle
+from tether_fmu import circle
 
 
 def run(make, start, level=1, steps=20, h=0.1):

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from tetherfmu import OUTPUTS, circle
+from tether_fmu import OUTPUTS, circle
 
 G = 9.80665
 MU = 0.03 / 5.5
@@ -231,7 +231,7 @@ def test_directional_derivatives_match_finite_differences(make):
     for _ in range(50):
         t.step(0.1)
         t.set_values(dict(circle(t.time), **{"wind.vx": 6.0}))
-    from tetherfmu import INPUTS
+    from tether_fmu import INPUTS
     knowns = [t.vr(n) for n in INPUTS]
     unknowns = [t.vr(n) for n in OUTPUTS]
     base = t.get(*INPUTS)

@@ -20,10 +20,11 @@ from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
-from tetherfmu import ROOT, Tether
+from tether_fmu import Tether
+from tetherfmu import ROOT
 
 sys.path.insert(0, os.path.join(ROOT, "build"))
-import coupled  # noqa: E402
+from tether_fmu import coupling as coupled  # noqa: E402
 from airship_fmu import build as build_airship  # noqa: E402
 
 G = 9.80665

@@ -7,7 +7,7 @@ bits its wheel leaves off its bundled programs)."""
 import numpy as np
 import pytest
 
-from tetherfmu import Tether
+from tether_fmu import Tether
 
 from ecospy import EcosSimulation, EcosSimulationStructure
 

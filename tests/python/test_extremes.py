@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from tetherfmu import OUTPUTS, circle
+from tether_fmu import OUTPUTS, circle
 
 G = 9.80665                  # env.gravity default, m/s2
 MU = 0.03 / 5.5              # tether.linear_density default, kg/m

@@ -19,7 +19,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 from fmpy import read_model_description
 
-from tetherfmu import INPUTS, OUTPUTS, circle
+from tether_fmu import INPUTS, OUTPUTS, circle
 
 G = 9.80665                 # env.gravity default, m/s2
 MU = 0.03 / 5.5             # tether.linear_density default, kg/m (0.03 kg per 5.5 m)
@@ -973,7 +973,7 @@ def test_set_fmu_state_recovers_from_error(make):
 
 
 def test_wrong_guid(fmu_path):
-    from tetherfmu import Tether
+    from tether_fmu import Tether
     log = []
     with pytest.raises(Exception, match="instantiate"):
         Tether("bad guid", fmu_path=fmu_path, guid="{00000000-0000-0000-0000-000000000001}", log=log)

@@ -14,7 +14,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 
-from tetherfmu import OUTPUTS, circle
+from tether_fmu import OUTPUTS, circle
 
 G = 9.80665                 # env.gravity default, m/s2
 MU = 0.03 / 5.5             # tether.linear_density default, kg/m

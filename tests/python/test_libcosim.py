@@ -42,7 +42,7 @@ from libcosimpy.CosimManipulator import CosimManipulator
 from libcosimpy.CosimObserver import CosimObserver
 from libcosimpy.CosimSlave import CosimLocalSlave
 
-from tetherfmu import OUTPUTS, Tether, circle
+from tether_fmu import OUTPUTS, Tether, circle
 
 G = 9.80665
 STEP_NS = 20_000_000  # 0.02 s, the FMU's default step

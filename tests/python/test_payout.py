@@ -10,7 +10,8 @@ import sys
 import numpy as np
 import pytest
 
-from tetherfmu import OUTPUTS, ROOT
+from tether_fmu import OUTPUTS
+from tetherfmu import ROOT
 
 sys.path.insert(0, os.path.join(ROOT, "build"))
 import drop  # noqa: E402  (build/drop.py: the scene's parameters and winch schedules)

@@ -1,0 +1,19 @@
+"""tether_fmu: Tether.fmu (a tether-dynamics FMU) driven through FMPy.
+
+- `Tether`, `locate`: one FMU instance with values by name, and where Tether.fmu is;
+- `scenes`: the scenes (hover, station, tow, drop, reel_in, coupled) as functions returning
+  pandas tables;
+- `sweep`: grids and Monte Carlo runs of a scene on dask.distributed (or serially);
+- `plots`: the plots of the scenes (shape snapshots, the drop's animation, the paper's
+  figures 4-7);
+- `coupling`: the coupled airship example (Tether.fmu with Airship.fmu) under FMPy and libcosim;
+- `ssp`: the coupled airship example as an SSP file.
+
+The command `tether-fmu` (tether_fmu.cli) runs sweeps and scenes."""
+
+from .fmu import INPUTS, OUTPUTS, SHAPE, SHAPE_FRACTIONS, Tether, fmi2LastSuccessfulTime, locate
+from .scenes import SCENES, circle, coupled, drop, hover, reel_in, station, tow
+
+__all__ = ["INPUTS", "OUTPUTS", "SHAPE", "SHAPE_FRACTIONS", "SCENES", "Tether", "circle",
+           "coupled", "drop", "fmi2LastSuccessfulTime", "hover", "locate", "reel_in",
+           "station", "tow"]
