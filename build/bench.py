@@ -348,7 +348,11 @@ def run_all(tasks, jobs, what):
 
 
 def progress(what, i, total, r, t0):
-    print(f"  [{what} {i}/{total} {time.time() - t0:5.0f} s] {r['scene']:7s} {r['kind']:11s} "
+    """One line per finished run: how many of how many, the time so far and an estimate of
+    the time left (the runs go longest first, so the estimate errs high)."""
+    elapsed = time.time() - t0
+    print(f"  [{what} {i}/{total} {elapsed:5.0f} s, ~{elapsed * (total - i) / i:4.0f} s left] "
+          f"{r['scene']:7s} {r['kind']:11s} "
           f"n={r['n']:<5d} tol={r['tol']:.0e} {r['simulated']:6.1f} s sim, "
           f"{1e3 * per_s(r, 'cpu'):9.3f} ms CPU/s  {r['status']}", flush=True)
 

@@ -23,7 +23,8 @@ def main():
     cpu, evaluations = table.attrs["cpu_s"], table.attrs["evaluations"]
     paths = {name: os.path.join(out, name) for name in
              ("hover.csv", "hover.png", "hover_shape.png", "hover_fig4-7.png")}
-    table[["time", *AIRSHIP, *OUTPUTS]].to_csv(paths["hover.csv"], index=False)
+    given = [c for c in AIRSHIP if c in table]  # (the circle sets x and z)
+    table[["time", *given, *OUTPUTS]].to_csv(paths["hover.csv"], index=False)
     hover_overview(table, paths["hover.png"])
     shape_snapshots(table, paths["hover_shape.png"], [STOP - 40.0 + 5.0 * k for k in range(9)],
                     "Hover: the tether through the last 40 s period (every 5 s)", relative=True)

@@ -235,7 +235,7 @@ def reel_in(*, duration=120.0, step=0.02, speed=5.0, ramp=0.5, drop_settings=Non
         if k in common:
             settings.setdefault(k, common[k])
     first, fmu = drop(keep=True, **settings)
-    start = fmu.time
+    start = settings.get("duration", 120.0)  # (nominal: the clock sums the steps)
     air = {"airship.z": settings.get("altitude", 3000.0),
            "wind.vx": settings.get("wind_speed", 5.0)}
     try:

@@ -24,8 +24,8 @@ NS = ('xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" '
       'xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"')
 
 
-#: The name of every component's ParameterSet: Ecos gathers the sets of one name across the
-#: components into one parameter set, which its initialization applies when named.
+#: The name of every component's ParameterSet: Ecos applies an SSD's parameter sets only when
+#: its initialization is given the set's name (run_ecos gives this one).
 PARAMETER_SET = "initial"
 
 

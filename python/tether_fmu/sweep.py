@@ -285,9 +285,10 @@ def write(results, out, spec=None):
 
 
 def plot(results, names, path, title=""):
-    """The summary: the body's sway envelope (max - min of body.x and of body.y over the
-    second half) and the top-tension range (min to max) against the first swept name, one
-    line per value of the second (if any)."""
+    """The summary: the body's sway envelope (max - min of body.x, and of body.y where it
+    moves, over the second half) and the top-tension range (min to max, a band) against the
+    first swept name, one line per value of the second (if any), the envelope taken over
+    every other swept name."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -297,19 +298,23 @@ def plot(results, names, path, title=""):
     fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.5))
     groups = ok.groupby(group) if group else [(None, ok)]
     for k, (g, rows) in enumerate(groups):
-        rows = rows.groupby(x).mean(numeric_only=True).reset_index()
+        # The envelope over every other swept name: the largest max, the smallest min.
+        agg = {c: ("max" if c.endswith(".max") else "min" if c.endswith(".min") else "mean")
+               for c in rows.columns if c.endswith((".max", ".min", ".mean"))}
+        rows = rows.groupby(x).agg(agg).reset_index()
         label = f"{group} = {g:g}" if group and isinstance(g, (int, float)) else (
             f"{group} = {g}" if group else None)
         color = f"C{k % 10}"
-        a.plot(rows[x], rows["body.x.max"] - rows["body.x.min"], "o-", color=color,
-               label=f"x, {label}" if label else "x")
-        a.plot(rows[x], rows["body.y.max"] - rows["body.y.min"], "s--", color=color,
-               label=f"y, {label}" if label else "y")
+        for axis, style in (("x", "o-"), ("y", "s--")):
+            sway = rows[f"body.{axis}.max"] - rows[f"body.{axis}.min"]
+            if axis == "x" or (sway > 0).any():
+                a.plot(rows[x], sway, style, color=color,
+                       label=f"{axis}, {label}" if label else axis)
         b.fill_between(rows[x], rows["top.tension.min"], rows["top.tension.max"], color=color,
                        alpha=0.25)
         b.plot(rows[x], rows["top.tension.mean"], "o-", color=color, label=label)
     a.set(xlabel=x, ylabel="body sway envelope, max - min [m]",
-          title="body sway over the second half")
+          title="body sway over the second half (envelope over the other names)")
     b.set(xlabel=x, ylabel="top tension [N]", title="top tension: range (band) and mean")
     a.legend(fontsize=8)
     if group:
