@@ -44,7 +44,7 @@ try:
 except ImportError:  # Python < 3.11
     import tomli as tomllib
 
-from .fmu import Tether, locate
+from .fmu import locate
 from .progress import Progress
 from .scenes import scene as get_scene
 
