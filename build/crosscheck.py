@@ -14,9 +14,9 @@ import sys
 
 import numpy as np
 
+from tether_fmu.scenes import circle  # the hover scene's motion, written once in the package
+
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
-sys.path.insert(0, os.path.join(ROOT, "tests", "python"))
-from tetherfmu import circle  # noqa: E402  (the hover scene, written once)
 
 OUT = os.path.join(ROOT, "modelDescription", "crosscheck")
 FMU = os.path.join(ROOT, "target", "fmu", "Tether.fmu")
