@@ -465,20 +465,30 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         })
     }
 
-    fn outputs(&mut self, inputs: &Inputs, winch: &Winch) -> Outputs {
+    /// The state at the master's current inputs, in `scratch` (the held state stays as it
+    /// is): moved with the attachment and projected, unless the inputs are exactly where the
+    /// state is on the constraints already. Returns the attachment.
+    fn state_at(&mut self, inputs: &Inputs, winch: &Winch) -> Attachment<D> {
         let m = D * self.chain.links();
         let att = attachment::<D>(inputs);
         let rate = winch.effective_rate(inputs.winch_rate, self.chain.total_length());
         let continued =
             self.anchor.holds(&att) && rate.to_bits() == self.chain.top_rate().to_bits();
         self.chain.set_top(self.chain.lengths()[0], rate, 0.0);
-        let wind = embed::<D>(&inputs.wind);
         self.scratch.copy_from_slice(&self.y);
         let (pos, vel) = self.scratch.split_at_mut(m);
         if !continued {
             self.anchor.follow(&self.chain, &att, pos);
             self.chain.project(&att, pos, vel);
         }
+        att
+    }
+
+    fn outputs(&mut self, inputs: &Inputs, winch: &Winch) -> Outputs {
+        let m = D * self.chain.links();
+        let att = self.state_at(inputs, winch);
+        let wind = embed::<D>(&inputs.wind);
+        let (pos, vel) = self.scratch.split_at(m);
         self.chain.evaluate(&att, &wind, pos, vel, &mut self.acc);
         let top = lift(&self.chain.top_force(&att));
         let last = self.chain.links() - 1;
@@ -575,9 +585,9 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
     /// projected, left in `scratch` by [`Engine::outputs`]), interpolated linearly in the
     /// material coordinate between node 0 (the attachment) and node n (the body).
     fn shape(&mut self, inputs: &Inputs, winch: &Winch, points: &mut [Vector3<f64>; SHAPE_POINTS]) {
-        self.outputs(inputs, winch);
+        // The node positions the outputs report (no evaluation: the shape needs none).
+        let att = self.state_at(inputs, winch).position;
         let n = self.chain.links();
-        let att = attachment::<D>(inputs).position;
         let pos = &self.scratch[..D * n];
         let at = |k: usize| if k == 0 { att } else { node::<D>(pos, k - 1) };
         let total = self.chain.total_length();
