@@ -213,7 +213,7 @@ impl<const D: usize> Anchor<D> {
     /// attachment `att` beyond moving with it: the velocity mismatch is at most a thousandth
     /// of `allowed` (m/s, the integrators' velocity error at the tolerance), so the impulse a
     /// projection would apply changes no node's velocity by more than that.
-    fn continued_by<C: NodeModel<D>>(&self, _chain: &C, att: &Attachment<D>, allowed: f64) -> bool {
+    fn continued_by<C: NodeModel<D>>(&self, att: &Attachment<D>, allowed: f64) -> bool {
         C::RIGID && (att.velocity - self.velocity).amax() <= 1e-3 * allowed
     }
 
@@ -581,9 +581,9 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         jac
     }
 
-    /// The shape at the inputs: the outputs' positions (the state moved to the attachment and
-    /// projected, left in `scratch` by [`Engine::outputs`]), interpolated linearly in the
-    /// material coordinate between node 0 (the attachment) and node n (the body).
+    /// The shape at the inputs: the outputs' positions (the state at the inputs, from
+    /// [`Engine::state_at`]), interpolated linearly in the material coordinate between node 0
+    /// (the attachment) and node n (the body).
     fn shape(&mut self, inputs: &Inputs, winch: &Winch, points: &mut [Vector3<f64>; SHAPE_POINTS]) {
         // The node positions the outputs report (no evaluation: the shape needs none).
         let att = self.state_at(inputs, winch).position;
@@ -704,7 +704,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             self.chain.set_top(l1, rate, 0.0);
             let att = motion.attachment(tau);
             let scale = velocity_scale(self.chain.properties().gravity, length);
-            if tau == 0.0 && same_rate && self.anchor.continued_by(&self.chain, &att, tol * scale) {
+            if tau == 0.0 && same_rate && self.anchor.continued_by::<C>(&att, tol * scale) {
                 // Inputs that continue the last step's motion to a thousandth of the
                 // velocity tolerance: the chain moves with the attachment (exact for the
                 // rigid level's lengths) and the projection, an impulse of at most that
