@@ -25,8 +25,16 @@ impl ByteWriter {
     /// Writes a length-prefixed slice of f64.
     pub fn f64s(&mut self, xs: &[f64]) {
         self.u64(xs.len() as u64);
-        for &x in xs {
-            self.f64(x);
+        self.f64_block(xs);
+    }
+    /// Writes f64s bit-exactly without a length (the reader knows it): one growth of the
+    /// buffer for the whole block, then a plain copy loop (an FMU step saves its state in
+    /// blocks of hundreds of numbers).
+    pub fn f64_block(&mut self, xs: &[f64]) {
+        let start = self.bytes.len();
+        self.bytes.resize(start + 8 * xs.len(), 0);
+        for (out, x) in self.bytes[start..].chunks_exact_mut(8).zip(xs) {
+            out.copy_from_slice(&x.to_bits().to_le_bytes());
         }
     }
     /// Writes an optional f64.

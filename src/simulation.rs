@@ -199,6 +199,8 @@ impl Simulation {
             self.discarded.evaluations += failed.evaluations.saturating_sub(kept.evaluations);
             self.discarded.accepted += failed.accepted.saturating_sub(kept.accepted);
             self.discarded.rejected += failed.rejected.saturating_sub(kept.rejected);
+            self.discarded.linearizations +=
+                failed.linearizations.saturating_sub(kept.linearizations);
             self.winch = winch;
             return Err(match e {
                 ModelError::StepFailed { reason, .. } => ModelError::StepFailed {
@@ -323,6 +325,7 @@ impl Simulation {
             evaluations: s.evaluations + self.discarded.evaluations,
             accepted: s.accepted + self.discarded.accepted,
             rejected: s.rejected + self.discarded.rejected,
+            linearizations: s.linearizations + self.discarded.linearizations,
         }
     }
 

@@ -8,6 +8,8 @@
 //! velocity columns must be (it leaves out only the drag's dependence on positions).
 
 use nalgebra::{DMatrix, DVector};
+use tether::bytes::{ByteReader, ByteWriter};
+use tether::integrator::rosenbrock::MAX_JACOBIAN_AGE;
 use tether::params::{Parameters, SolverMethod};
 use tether::physics::atmosphere::Atmosphere;
 use tether::physics::chain::{Attachment, Chain, ChainProperties, Vector};
@@ -207,7 +209,8 @@ fn max_difference(a: &[nalgebra::Vector3<f64>], b: &[nalgebra::Vector3<f64>]) ->
 /// Against the explicit integrator at tolerance 1e-10 (which resolves every mode), the
 /// Rosenbrock-W integrator at the default tolerance 1e-6 follows the body to 1e-4 m over 60 s,
 /// with one internal step per 0.1 s communication step whatever the segment count: exactly
-/// 4 evaluations each (one at the start, three stages), none rejected. The explicit
+/// 4 evaluations each (one at the start, three stages), none rejected, and one
+/// linearization per 20 steps. The explicit
 /// integrator needs a step below 0.9 / omega_max, i.e. evaluations in proportion to n.
 #[test]
 fn implicit_hover_matches_explicit_reference_at_n_independent_cost() {
@@ -224,6 +227,8 @@ fn implicit_hover_matches_explicit_reference_at_n_independent_cost() {
         assert_eq!(implicit.rejected, 0);
         assert_eq!(implicit.accepted, 600);
         assert_eq!(implicit.evaluations, 4 * 600);
+        // One linearization serves MAX_JACOBIAN_AGE = 20 steps (issue 13).
+        assert_eq!(implicit.linearizations, 600 / MAX_JACOBIAN_AGE);
     }
     // 4x the segments: about 4x the explicit work (its step bound scales as 1/n).
     assert!(explicit_work[1] > 3 * explicit_work[0], "{explicit_work:?}");
@@ -245,4 +250,47 @@ fn auto_picks_by_the_stability_bound() {
         assert_eq!(a, i, "tol {tol}");
         assert_eq!(sa, si, "tol {tol}");
     }
+}
+
+/// Issue 13: the linearization an implicit step keeps for later points is part of the FMU
+/// state. A simulation serialized while it holds a linearization from earlier points and
+/// read back continues bit for bit as the original does (over the next relinearization too); one that
+/// took a fresh linearization instead would differ at the tolerance's scale, not round-off.
+#[test]
+fn issue_13_held_linearization_travels_with_the_state() {
+    use nalgebra::Vector3;
+    let params = Parameters {
+        segments: 40,
+        method: SolverMethod::Implicit,
+        ..Default::default()
+    };
+    let at = |t: f64| Inputs {
+        position: Vector3::new(5.0 * (0.2 * t).sin(), 2.0 * t, 3000.0),
+        velocity: Vector3::new((0.2 * t).cos(), 2.0, 0.0),
+        wind: Vector3::new(4.0, 1.0, 0.0),
+        ..Default::default()
+    };
+    let mut sim = Simulation::new(params, at(0.0), 0.0).unwrap();
+    for k in 0..(MAX_JACOBIAN_AGE + 7) {
+        sim.set_inputs(at(k as f64 * 0.1));
+        sim.step(0.1).unwrap();
+    }
+    // Linearizations were kept for later points (a rejected step takes a fresh one).
+    let st = sim.stats();
+    assert!(2 * st.linearizations < st.accepted, "{st:?}");
+    let mut w = ByteWriter::default();
+    sim.encode(&mut w);
+    let mut r = ByteReader::new(&w.bytes);
+    let mut copy = Simulation::decode(&mut r).expect("decodes");
+    r.finish().unwrap();
+    for k in (MAX_JACOBIAN_AGE + 7)..(2 * MAX_JACOBIAN_AGE + 10) {
+        for s in [&mut sim, &mut copy] {
+            s.set_inputs(at(k as f64 * 0.1));
+            s.step(0.1).unwrap();
+        }
+        let (a, b) = (sim.outputs(), copy.outputs());
+        assert_eq!(a, b, "step {k}: the decoded simulation diverged");
+        assert_eq!(sim.node_positions(), copy.node_positions(), "step {k}");
+    }
+    assert_eq!(sim.stats(), copy.stats());
 }

@@ -152,14 +152,20 @@ fn scenes() -> Vec<(&'static str, u64)> {
 /// and again when the ISA densities moved to a Taylor series about the attachment (issue 13):
 /// at most 5.7e-11 m, 7.5e-11 relative; and again when the outputs and the start of a step
 /// stopped projecting a state already on the constraints (issue 13): at most 2.5e-12 m,
-/// 1.4e-14 relative, the same evaluation counts.
+/// 1.4e-14 relative, the same evaluation counts; and again when the implicit steps began to
+/// keep a linearization for up to 20 points (issue 13). That is not round-off but a
+/// different, equally valid W-method Jacobian: against the numbers before, node positions
+/// moved at most 1.4e-7 m at tolerance 1e-6 ("spatial isa auto", "input jump"; 2.5e-4 of
+/// the error allowed, tolerance x 550 m) and 1.7e-4 m at 1e-4 ("loose hanging", 3e-3 of
+/// it), the top force 1.5e-3 N of 208 N there, with 322 evaluations instead of 315; the
+/// explicit, payout and reel-in scenes (no reuse while the winch runs) are bit for bit.
 const RECORDED: &[(&str, u64)] = &[
-    ("spatial isa auto", 0xe8e73633182f8a03),
+    ("spatial isa auto", 0x1e707ab782858ea4),
     ("planar constant explicit", 0xebbd4578e71b5f28),
-    ("spatial implicit loose hanging", 0xf451b2162e29a4a5),
+    ("spatial implicit loose hanging", 0x86e8516f0cb5f6ce),
     ("payout splits", 0xc98459ff7171e576),
     ("reel-in merges", 0xd18723c672b40fc4),
-    ("input jump", 0x07c524b30c21f761),
+    ("input jump", 0xd99bc626e4f4f2f5),
 ];
 
 #[test]

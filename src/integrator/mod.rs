@@ -60,6 +60,17 @@ pub trait Linearized: System {
     fn factor(&mut self, beta: f64) -> bool;
     /// Replaces `x` by (I - beta J)^-1 x with the last factorization.
     fn solve(&mut self, x: &mut [f64]);
+    /// Whether the last linearization may be kept for steps from later points (default
+    /// false: linearize at every point). A W-method keeps its order for any J, so a held J
+    /// costs accuracy only through the error constant, which the step control sees.
+    fn reuses_linearization(&self) -> bool {
+        false
+    }
+    /// Whether the last factorization is of I - beta J for the held J and this `beta` (s),
+    /// so that a trial step may solve with it without factoring (default false).
+    fn factored_for(&self, _beta: f64) -> bool {
+        false
+    }
     /// Writes df/dt at (t, y) (where f(t, y) = `dy`) into `ft` and returns true, for a system
     /// whose explicit time dependence is stiff (it then enters every stage, as the time column
     /// of the Jacobian would); the default, false, treats the system as autonomous within a
@@ -82,6 +93,10 @@ pub struct Stats {
     pub accepted: u64,
     /// Rejected steps.
     pub rejected: u64,
+    /// Linearizations taken for implicit steps (each followed by at least one
+    /// factorization; a held one serves later points, see
+    /// [`rosenbrock::MAX_JACOBIAN_AGE`]).
+    pub linearizations: u64,
 }
 
 /// Why an integration stopped before its end time.
@@ -235,10 +250,14 @@ pub trait Method<S: System> {
     fn result(&self) -> &[f64];
     /// 1 / (order of the error estimate + 1), for the step controller.
     fn exponent(&self) -> f64;
-    /// Factorizations in one trial step (charged as [`FACTORIZATION_COST`] evaluations each).
+    /// Factorizations in the last trial step (charged as [`FACTORIZATION_COST`] evaluations
+    /// each).
     fn factorizations_per_attempt(&self) -> u64 {
         0
     }
+    /// Called after a rejected trial step from (t, y), before the retry (the implicit method
+    /// takes a fresh linearization there if it held an older one).
+    fn rejected_at(&mut self, _sys: &mut S, _t: f64, _y: &[f64]) {}
     /// After an accepted step of size `h_try` whose proposal was `h`, with the next proposal
     /// `next` (the explicit method records its accuracy-driven step here).
     fn accepted_step(&mut self, _h: f64, _h_try: f64, _next: f64) {}
@@ -344,6 +363,7 @@ pub fn drive<S: System, M: Method<S>>(
             m.memory().stats.rejected += 1;
             rejected_last = true;
             h = rejected(h_try, err, exponent);
+            m.rejected_at(sys, t, y);
         }
     }
 }

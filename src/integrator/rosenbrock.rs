@@ -193,7 +193,24 @@ pub struct Rosenbrock {
     /// Internal steps (accepted or rejected) still allowed; the caller refills it, for
     /// example once per communication step.
     pub budget: u64,
+    /// Points passed since the linearization the system holds was taken there (0: taken at
+    /// the current point; [`MAX_JACOBIAN_AGE`] or more: take a new one at the next point).
+    pub jacobian_age: u64,
+    /// Factorizations in the last trial step (0 when it solved with the one held).
+    factored: u64,
 }
+
+/// The most points a linearization serves, the one it was taken at included, where the
+/// system allows keeping it ([`Linearized::reuses_linearization`]); a rejected step from an
+/// older one takes a new one at once. A W-method keeps its order for any Jacobian
+/// approximation, so the age costs only the error constant's growth as the tensions and
+/// link directions move away from the held ones. Measured on the paper's planar hover (100
+/// segments, 0.1 s steps; `cargo run --release --example hover_scene -- 100 TOL`), body
+/// error against the converged run at tolerance 1e-3 / 1e-6: every point 1.45e-3 / 1.48e-5
+/// m; age 5 1.46e-3 / 1.51e-5; 20 1.53e-3 / 1.53e-5; 100 2.56e-3 / 5.5e-5 m. Instructions
+/// per step at 1e-3 (callgrind): 306k linearizing at every point, 265k at 20 (with the
+/// linearization in the saved state), and 100 saves only 1 % more.
+pub const MAX_JACOBIAN_AGE: u64 = 20;
 
 impl Default for Rosenbrock {
     fn default() -> Self {
@@ -222,6 +239,8 @@ impl Rosenbrock {
             last_error: 1e-4,
             stats: Stats::default(),
             budget: DEFAULT_BUDGET,
+            jacobian_age: MAX_JACOBIAN_AGE,
+            factored: 0,
         }
     }
 
@@ -273,8 +292,12 @@ impl Rosenbrock {
     fn trial<S2: Linearized>(&mut self, sys: &mut S2, t: f64, h: f64, y: &[f64], tol: f64) -> f64 {
         let n = y.len();
         let gamma = self.tab.gamma;
-        if !sys.factor(gamma * h) {
-            return f64::INFINITY;
+        self.factored = 0;
+        if !sys.factored_for(gamma * h) {
+            self.factored = 1;
+            if !sys.factor(gamma * h) {
+                return f64::INFINITY;
+            }
         }
         for i in 0..self.tab.stages {
             if i > 0 {
@@ -335,11 +358,29 @@ impl<S: Linearized> Method<S> for Rosenbrock {
     fn slope(&mut self) -> &mut [f64] {
         &mut self.f0
     }
+    /// Linearizes at the new point, or keeps the linearization held while it is young
+    /// enough and the system allows it.
     fn at_point(&mut self, sys: &mut S, t: f64, y: &[f64]) {
-        sys.linearize(t, y, &self.f0);
+        if self.jacobian_age + 1 < MAX_JACOBIAN_AGE && sys.reuses_linearization() {
+            self.jacobian_age += 1;
+        } else {
+            sys.linearize(t, y, &self.f0);
+            self.stats.linearizations += 1;
+            self.jacobian_age = 0;
+        }
         self.has_ft = sys.time_derivative(t, y, &self.f0, &mut self.ft);
         if self.has_ft {
             self.stats.evaluations += 1;
+        }
+    }
+    /// A step rejected with a linearization from an earlier point: the retry linearizes at
+    /// this one (after evaluating f here again, which the linearization is taken from).
+    fn rejected_at(&mut self, sys: &mut S, t: f64, y: &[f64]) {
+        if self.jacobian_age > 0 {
+            sys.rhs(t, y, &mut self.f0);
+            self.stats.evaluations += 1;
+            self.jacobian_age = MAX_JACOBIAN_AGE;
+            self.at_point(sys, t, y);
         }
     }
     /// The whole span: the implicit method's step follows the accuracy of the slow motion,
@@ -357,7 +398,7 @@ impl<S: Linearized> Method<S> for Rosenbrock {
         self.tab.exponent
     }
     fn factorizations_per_attempt(&self) -> u64 {
-        1
+        self.factored
     }
     fn memory(&mut self) -> Memory<'_> {
         Memory {

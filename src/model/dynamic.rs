@@ -112,6 +112,25 @@ pub trait NodeModel<const D: usize>: Clone + std::fmt::Debug + Send + 'static {
     fn factor(&mut self, beta: f64) -> bool;
     /// Solves (I - beta J) x = b in place (position and velocity parts).
     fn solve_linear(&mut self, pos: &mut [f64], vel: &mut [f64]);
+    /// Whether the last linearization may serve the implicit steps after the state it was
+    /// taken at (a W-method keeps its order for any J; see
+    /// [`crate::integrator::rosenbrock::MAX_JACOBIAN_AGE`]). The default, false, linearizes at
+    /// every step.
+    fn reuses_linearization(&self) -> bool {
+        false
+    }
+    /// Whether the factorization held is that of the held linearization at step scale
+    /// `beta` (s), bit for bit (default: never, so every trial step factors).
+    fn factored_for(&self, _beta: f64) -> bool {
+        false
+    }
+    /// Appends the held linearization to a serialized state, for a level that reuses it
+    /// (the default writes nothing).
+    fn encode_linearization(&self, _w: &mut ByteWriter) {}
+    /// Reads back what [`NodeModel::encode_linearization`] wrote.
+    fn decode_linearization(&mut self, _r: &mut ByteReader) -> Result<(), String> {
+        Ok(())
+    }
     /// Largest step (s) the explicit integrator may take from the last evaluation.
     fn max_step(&self) -> f64;
     /// Bound on the highest transverse angular frequency at the last evaluation, rad/s (see
@@ -411,6 +430,12 @@ impl<const D: usize, C: NodeModel<D>> Linearized for StepSystem<'_, D, C> {
         let m = D * self.chain.links();
         let (pos, vel) = x.split_at_mut(m);
         self.chain.solve_linear(pos, vel);
+    }
+    fn reuses_linearization(&self) -> bool {
+        self.chain.reuses_linearization()
+    }
+    fn factored_for(&self, beta: f64) -> bool {
+        self.chain.factored_for(beta)
     }
     /// A compliant level paying out or reeling in: the first segment's unstretched length
     /// l0(t) changes within the step, which drives its stiff spring directly (EA l l0' / l0^2
@@ -783,6 +808,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         w.f64(self.drift);
         self.anchor.encode(w);
         self.stepper.encode(w);
+        self.chain.encode_linearization(w);
     }
 
     fn decode(params: &Parameters, r: &mut ByteReader) -> Result<Self, String> {
@@ -807,6 +833,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         let drift = r.f64()?;
         let anchor = Anchor::decode(r)?;
         let stepper = Stepper::decode(params, r)?;
+        chain.decode_linearization(r)?;
         Ok(Engine {
             chain,
             scratch: y.clone(),

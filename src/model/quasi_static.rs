@@ -285,6 +285,7 @@ impl TetherModel for QuasiStatic {
             evaluations: self.solves,
             accepted: 0,
             rejected: 0,
+            linearizations: 0,
         }
     }
 

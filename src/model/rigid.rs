@@ -3,6 +3,7 @@
 //! The physics is [`Chain`]; this is its seat at the model seam.
 
 use super::dynamic::NodeModel;
+use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::ModelError;
 use crate::integrator::STABLE_OMEGA_H;
 use crate::params::{InitMode, Parameters};
@@ -108,6 +109,20 @@ impl<const D: usize> NodeModel<D> for Chain<D> {
     }
     fn solve_linear(&mut self, pos: &mut [f64], vel: &mut [f64]) {
         Chain::solve_linear(self, pos, vel)
+    }
+    /// Held while the winch is still: paying out moves the first link's length, its mass
+    /// flux and the chain's masses within every step, so the linearization is taken afresh.
+    fn reuses_linearization(&self) -> bool {
+        self.top_rate() == 0.0 && self.linearization().is_captured()
+    }
+    fn factored_for(&self, beta: f64) -> bool {
+        self.linearization().factored_for(beta)
+    }
+    fn encode_linearization(&self, w: &mut ByteWriter) {
+        self.linearization().encode(w)
+    }
+    fn decode_linearization(&mut self, r: &mut ByteReader) -> Result<(), String> {
+        self.linearization_mut().decode(r)
     }
     fn max_step(&self) -> f64 {
         STABLE_OMEGA_H / self.max_frequency()

@@ -67,6 +67,8 @@ impl Stepper {
                 let explicit = self.explicit_is_cheaper(sys.max_step(), t1 - t0);
                 self.last_explicit = Some(explicit);
                 if explicit {
+                    // The implicit integrator linearizes afresh when it is next used.
+                    self.implicit.jacobian_age = rosenbrock::MAX_JACOBIAN_AGE;
                     self.explicit
                         .integrate_from(sys, t0, t1, y, tol, Some(&self.f0))
                 } else {
@@ -100,6 +102,7 @@ impl Stepper {
             evaluations: a.evaluations + b.evaluations + self.choosing,
             accepted: a.accepted + b.accepted,
             rejected: a.rejected + b.rejected,
+            linearizations: a.linearizations + b.linearizations,
         }
     }
 
@@ -119,11 +122,12 @@ impl Stepper {
         ] {
             w.f64(next);
             w.f64(last);
-            for c in [s.evaluations, s.accepted, s.rejected] {
+            for c in [s.evaluations, s.accepted, s.rejected, s.linearizations] {
                 w.u64(c);
             }
         }
         w.u64(self.choosing);
+        w.u64(self.implicit.jacobian_age);
         w.f64(self.explicit.accuracy_step);
         w.u64(match self.last_explicit {
             None => 0,
@@ -144,6 +148,7 @@ impl Stepper {
                 evaluations: r.u64()?,
                 accepted: r.u64()?,
                 rejected: r.u64()?,
+                linearizations: r.u64()?,
             };
             Ok((next, last, stats))
         };
@@ -158,6 +163,7 @@ impl Stepper {
             st.implicit.stats,
         ) = read(r)?;
         st.choosing = r.u64()?;
+        st.implicit.jacobian_age = r.u64()?;
         st.explicit.accuracy_step = r.f64()?;
         if !(st.explicit.accuracy_step.is_finite() && st.explicit.accuracy_step >= 0.0) {
             return Err("step-size memory out of range".into());

@@ -631,6 +631,18 @@ impl<const D: usize> Chain<D> {
         if self.top_rate > 0.0 {
             lin.damping[0] += eye * (0.5 * p.linear_density * self.top_rate);
         }
+        lin.mark_captured();
+    }
+
+    /// The linearization held for implicit steps (captured by [`Chain::linearize`], if ever
+    /// since the chain was built or re-meshed).
+    pub fn linearization(&self) -> &Linearization<D> {
+        &self.ws.lin
+    }
+
+    /// The same, to read a held linearization back into (see [`Linearization::decode`]).
+    pub fn linearization_mut(&mut self) -> &mut Linearization<D> {
+        &mut self.ws.lin
     }
 
     /// Factors I - beta J of the last [`Chain::linearize`] for `beta` = gamma h, s.

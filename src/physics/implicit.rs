@@ -22,6 +22,7 @@
 use nalgebra::SMatrix;
 
 use super::chain::Vector;
+use crate::bytes::{ByteReader, ByteWriter};
 
 /// A D x D matrix (N/(m/s), kg or their products, as used).
 pub type Matrix<const D: usize> = SMatrix<f64, D, D>;
@@ -134,6 +135,10 @@ pub struct Linearization<const D: usize> {
     /// Extra velocity damping of each node, N/(m/s): body drag on the last node, payout
     /// thrust on the first (d F_i / d v_i = -damping_i).
     pub damping: Vec<Matrix<D>>,
+    /// Whether the data above were captured at a state (false for placeholders).
+    captured: bool,
+    /// Whether `upper`, `inv` and `x` hold the factorization at `beta` of the data above.
+    factored: bool,
     beta: f64,
     upper: Vec<Block<D>>,
     inv: Vec<Block<D>>,
@@ -153,6 +158,8 @@ impl<const D: usize> Linearization<D> {
             links: vec![LinkData::zero(); n],
             mass: vec![1.0; n],
             damping: vec![Matrix::zeros(); n],
+            captured: false,
+            factored: false,
             beta: 0.0,
             upper: vec![Block::zero(); n],
             inv: vec![Block::zero(); n],
@@ -164,6 +171,103 @@ impl<const D: usize> Linearization<D> {
     /// Number of links.
     pub fn links(&self) -> usize {
         self.links.len()
+    }
+
+    /// Records that the link data, masses and damping were just captured at a state (by the
+    /// chain's linearization): any factorization held is of older data.
+    pub fn mark_captured(&mut self) {
+        self.captured = true;
+        self.factored = false;
+    }
+
+    /// Whether a captured linearization is held.
+    pub fn is_captured(&self) -> bool {
+        self.captured
+    }
+
+    /// Whether the factorization held is that of the captured data at step scale `beta`
+    /// (s), bit for bit: a solve may then use it without factoring again.
+    pub fn factored_for(&self, beta: f64) -> bool {
+        self.captured && self.factored && self.beta.to_bits() == beta.to_bits()
+    }
+
+    /// Appends the captured data and the step scale of the factorization held (the
+    /// factorization itself is a function of the two, rebuilt by [`Linearization::decode`]).
+    pub fn encode(&self, w: &mut ByteWriter) {
+        w.bool(self.captured);
+        if !self.captured {
+            return;
+        }
+        // One block per link (its 3 D + 2 D^2 numbers, at most 27).
+        let mut block = [0.0; 27];
+        for link in &self.links {
+            let parts: [&[f64]; 5] = [
+                link.d.as_slice(),
+                link.w.as_slice(),
+                link.da.as_slice(),
+                link.stiffness.as_slice(),
+                link.drag.as_slice(),
+            ];
+            let mut k = 0;
+            for part in parts {
+                block[k..k + part.len()].copy_from_slice(part);
+                k += part.len();
+            }
+            w.f64_block(&block[..k]);
+        }
+        w.f64_block(&self.mass);
+        for m in &self.damping {
+            w.f64_block(m.as_slice());
+        }
+        w.opt_f64(self.factored.then_some(self.beta));
+    }
+
+    /// Reads what [`Linearization::encode`] wrote into this storage (sized for the same
+    /// links) and factors again at the recorded step scale, which reproduces the factorization
+    /// bit for bit.
+    pub fn decode(&mut self, r: &mut ByteReader) -> Result<(), String> {
+        self.captured = r.bool()?;
+        self.factored = false;
+        if !self.captured {
+            return Ok(());
+        }
+        let mut finite = true;
+        let mut read = |r: &mut ByteReader| -> Result<f64, String> {
+            let x = r.f64()?;
+            finite &= x.is_finite();
+            Ok(x)
+        };
+        for link in self.links.iter_mut() {
+            for v in [&mut link.d, &mut link.w, &mut link.da] {
+                for x in v.iter_mut() {
+                    *x = read(r)?;
+                }
+            }
+            for m in [&mut link.stiffness, &mut link.drag] {
+                for x in m.iter_mut() {
+                    *x = read(r)?;
+                }
+            }
+        }
+        for x in self.mass.iter_mut() {
+            *x = read(r)?;
+        }
+        for m in self.damping.iter_mut() {
+            for x in m.iter_mut() {
+                *x = read(r)?;
+            }
+        }
+        if !finite {
+            return Err("the held linearization must be finite".into());
+        }
+        if let Some(beta) = r.opt_f64()? {
+            if !(beta.is_finite() && beta > 0.0) {
+                return Err(format!("factorization step scale {beta} is not positive"));
+            }
+            self.factor(beta)
+                .map_err(|_| "the held factorization did not factor again".to_string())?;
+        }
+        Ok(())
     }
 
     /// The rows of index i: (lower, diagonal, upper) blocks for W at step scale `beta` (s).
@@ -209,6 +313,7 @@ impl<const D: usize> Linearization<D> {
     pub fn factor(&mut self, beta: f64) -> Result<(), Singular> {
         let n = self.links();
         self.beta = beta;
+        self.factored = false;
         for i in (0..n).rev() {
             let (lower, mut diag, upper) = self.rows(i, beta);
             if i + 1 < n {
@@ -219,6 +324,7 @@ impl<const D: usize> Linearization<D> {
             self.inv[i] = inv;
             self.upper[i] = upper;
         }
+        self.factored = true;
         Ok(())
     }
 
