@@ -172,6 +172,13 @@ impl Tableau {
     }
 }
 
+/// y += a x, component by component.
+fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
+    for (yk, xk) in y.iter_mut().zip(x) {
+        *yk += a * xk;
+    }
+}
+
 /// The Rosenbrock-W stepper with its scratch space and step-size memory.
 #[derive(Clone, Debug)]
 pub struct Rosenbrock {
@@ -290,7 +297,6 @@ impl Rosenbrock {
     /// One trial step from (t, y) of size h; leaves the result in `stage` and returns the
     /// error ratio (<= 1 accepts). Uses f0 = f(t, y) and the linearization at (t, y).
     fn trial<S2: Linearized>(&mut self, sys: &mut S2, t: f64, h: f64, y: &[f64], tol: f64) -> f64 {
-        let n = y.len();
         let gamma = self.tab.gamma;
         self.factored = 0;
         if !sys.factored_for(gamma * h) {
@@ -299,14 +305,14 @@ impl Rosenbrock {
                 return f64::INFINITY;
             }
         }
+        // Each combination is a sequence of whole-vector passes, in the same order of
+        // operations per component as a loop over the stages inside a loop over components
+        // (so the same bits), without bounds checks in the inner loops.
         for i in 0..self.tab.stages {
             if i > 0 {
-                for k in 0..n {
-                    let mut acc = y[k];
-                    for j in 0..i {
-                        acc += self.tab.at[i][j] * self.u[j][k];
-                    }
-                    self.stage[k] = acc;
+                self.stage.copy_from_slice(y);
+                for j in 0..i {
+                    axpy(self.tab.at[i][j], &self.u[j], &mut self.stage);
                 }
                 sys.rhs(t + self.tab.alpha[i] * h, &self.stage, &mut self.f);
                 self.stats.evaluations += 1;
@@ -314,12 +320,11 @@ impl Rosenbrock {
             let (done, rest) = self.u.split_at_mut(i);
             let ui = &mut rest[0];
             let f = if i == 0 { &self.f0 } else { &self.f };
-            for k in 0..n {
-                let mut acc = gamma * h * f[k];
-                for j in 0..i {
-                    acc += gamma * self.tab.c[i][j] * done[j][k];
-                }
-                ui[k] = acc;
+            for (u, fk) in ui.iter_mut().zip(f.iter()) {
+                *u = gamma * h * fk;
+            }
+            for j in 0..i {
+                axpy(gamma * self.tab.c[i][j], &done[j], ui);
             }
             if self.has_ft {
                 // Non-autonomous: the stage carries gamma_i h f_t (Hairer & Wanner IV.7.25),
@@ -332,20 +337,22 @@ impl Rosenbrock {
             sys.solve(ui);
         }
         sys.scale(&mut self.scale);
+        // The solution into `stage`, the error estimate into `f` (free now).
+        self.stage.copy_from_slice(y);
+        self.f.iter_mut().for_each(|e| *e = 0.0);
+        for j in 0..self.tab.stages {
+            axpy(self.tab.m[j], &self.u[j], &mut self.stage);
+            axpy(self.tab.e[j], &self.u[j], &mut self.f);
+        }
         let mut worst: f64 = 0.0;
-        for k in 0..n {
-            let mut next = y[k];
-            let mut err = 0.0;
-            for j in 0..self.tab.stages {
-                next += self.tab.m[j] * self.u[j][k];
-                err += self.tab.e[j] * self.u[j][k];
-            }
-            self.stage[k] = next;
-            let r = err.abs() / (tol * self.scale[k]);
-            if r.is_nan() || !next.is_finite() {
-                return f64::INFINITY;
-            }
+        let mut finite = true;
+        for ((next, err), scale) in self.stage.iter().zip(&self.f).zip(&self.scale) {
+            let r = err.abs() / (tol * scale);
+            finite &= !r.is_nan() && next.is_finite();
             worst = worst.max(r);
+        }
+        if !finite {
+            return f64::INFINITY;
         }
         worst
     }

@@ -210,8 +210,10 @@ impl<const D: usize> Linearization<D> {
             ];
             let mut k = 0;
             for part in parts {
-                block[k..k + part.len()].copy_from_slice(part);
-                k += part.len();
+                for &x in part {
+                    block[k] = x;
+                    k += 1;
+                }
             }
             w.f64_block(&block[..k]);
         }
