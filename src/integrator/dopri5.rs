@@ -59,6 +59,8 @@ const E: [f64; 7] = [
 pub struct Dopri5 {
     k: [Vec<f64>; 7],
     stage: Vec<f64>,
+    /// Scratch: a stage's weighted sum of slopes, then the error estimate.
+    sum: Vec<f64>,
     scale: Vec<f64>,
     /// Step size to try first in the next call, s (0: choose one).
     pub next_step: f64,
@@ -90,6 +92,7 @@ impl Dopri5 {
             k.resize(n, 0.0);
         }
         self.stage.resize(n, 0.0);
+        self.sum.resize(n, 0.0);
         self.scale.resize(n, 0.0);
     }
 
@@ -124,33 +127,37 @@ impl Dopri5 {
     /// One trial step from (t, y) of size h; leaves the fifth-order result in `stage` and
     /// returns the error ratio (<= 1 accepts). Uses k[0] = f(t, y).
     fn trial<S: System>(&mut self, sys: &mut S, t: f64, h: f64, y: &[f64], tol: f64) -> f64 {
-        let n = y.len();
-        for s in 1..7 {
-            for i in 0..n {
-                let mut acc = 0.0;
-                for (j, a) in A[s][..s].iter().enumerate() {
-                    acc += a * self.k[j][i];
+        // Whole-vector passes, in the same order of operations per component as a loop over
+        // the stages inside a loop over components (the same bits), without bounds checks.
+        let weighted = |sum: &mut [f64], k: &[Vec<f64>], weights: &[f64]| {
+            sum.iter_mut().for_each(|x| *x = 0.0);
+            for (kj, a) in k.iter().zip(weights) {
+                for (x, kji) in sum.iter_mut().zip(kj) {
+                    *x += a * kji;
                 }
-                self.stage[i] = y[i] + h * acc;
             }
-            let (before, after) = self.k.split_at_mut(s);
-            let _ = before;
+        };
+        for s in 1..7 {
+            weighted(&mut self.sum, &self.k[..s], &A[s][..s]);
+            for ((st, yi), acc) in self.stage.iter_mut().zip(y).zip(&self.sum) {
+                *st = yi + h * acc;
+            }
+            let (_, after) = self.k.split_at_mut(s);
             sys.rhs(t + C[s] * h, &self.stage, &mut after[0]);
             self.stats.evaluations += 1;
         }
         // stage holds y5 (the seventh stage's input is the fifth-order solution).
         sys.scale(&mut self.scale);
+        weighted(&mut self.sum, &self.k, &E);
         let mut worst: f64 = 0.0;
-        for i in 0..n {
-            let mut e = 0.0;
-            for (j, ej) in E.iter().enumerate() {
-                e += ej * self.k[j][i];
-            }
-            let r = (h * e).abs() / (tol * self.scale[i]);
-            if r.is_nan() || !self.stage[i].is_finite() {
-                return f64::INFINITY;
-            }
+        let mut finite = true;
+        for ((e, scale), next) in self.sum.iter().zip(&self.scale).zip(&self.stage) {
+            let r = (h * e).abs() / (tol * scale);
+            finite &= !r.is_nan() && next.is_finite();
             worst = worst.max(r);
+        }
+        if !finite {
+            return f64::INFINITY;
         }
         worst
     }
