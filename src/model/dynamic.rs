@@ -331,10 +331,31 @@ struct StepSystem<'a, const D: usize, C: NodeModel<D>> {
 fn shift<const D: usize>(y: &mut [f64], att: &Attachment<D>, sign: f64) {
     let m = y.len() / 2;
     let (pos, vel) = y.split_at_mut(m);
-    for (chunk_p, chunk_v) in pos.chunks_exact_mut(D).zip(vel.chunks_exact_mut(D)) {
-        for c in 0..D {
-            chunk_p[c] += sign * att.position[c];
-            chunk_v[c] += sign * att.velocity[c];
+    let (dp, dv) = (att.position * sign, att.velocity * sign);
+    add_each::<D>(pos, &dp);
+    add_each::<D>(vel, &dv);
+}
+
+/// Adds `d` to each D-vector of a flat slice.
+fn add_each<const D: usize>(flat: &mut [f64], d: &Vector<D>) {
+    for chunk in flat.chunks_exact_mut(D) {
+        for (x, dc) in chunk.iter_mut().zip(d.iter()) {
+            *x += dc;
+        }
+    }
+}
+
+/// `out` = `z` with the attachment's position and velocity added (the absolute state of a
+/// relative one), in one pass.
+fn shifted<const D: usize>(out: &mut [f64], z: &[f64], att: &Attachment<D>) {
+    let m = z.len() / 2;
+    let (out_p, out_v) = out.split_at_mut(m);
+    let (z_p, z_v) = z.split_at(m);
+    for (part_out, part_z, d) in [(out_p, z_p, &att.position), (out_v, z_v, &att.velocity)] {
+        for (o, zc) in part_out.chunks_exact_mut(D).zip(part_z.chunks_exact(D)) {
+            for ((x, zx), dc) in o.iter_mut().zip(zc).zip(d.iter()) {
+                *x = zx + dc;
+            }
         }
     }
 }
@@ -356,9 +377,8 @@ impl<const D: usize, C: NodeModel<D>> StepSystem<'_, D, C> {
     /// The attachment at `t` with the absolute state of `z` in `self.absolute`.
     fn absolute(&mut self, t: f64, z: &[f64]) -> Attachment<D> {
         let att = self.at(t);
-        self.absolute.clear();
-        self.absolute.extend_from_slice(z);
-        shift(self.absolute, &att, 1.0);
+        self.absolute.resize(z.len(), 0.0);
+        shifted(self.absolute, z, &att);
         att
     }
 }
