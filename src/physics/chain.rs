@@ -737,15 +737,8 @@ impl<const D: usize> Chain<D> {
         let Workspace {
             e, tension, solver, ..
         } = &mut self.ws;
-        solver.solve(e, &self.inv_mass, tension);
-        for k in 0..n {
-            let mut f = e[k] * tension[k];
-            if k + 1 < n {
-                f -= e[k + 1] * tension[k + 1];
-            }
-            let v = node::<D>(flat, k) + f * self.inv_mass[k + 1];
-            put(flat, k, &v);
-        }
+        debug_assert_eq!(e.len(), n);
+        solver.correct(e, &self.inv_mass, tension, flat);
     }
 
     /// Largest relative link-length error |(|d_k| - l_k) / l_k| of a state.

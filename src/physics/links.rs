@@ -39,6 +39,21 @@ impl LinkSolver {
         inv_mass: &[f64],
         rhs: &mut [f64],
     ) {
+        self.forward(dirs, inv_mass, rhs);
+        let n = dirs.len();
+        for k in (0..n.saturating_sub(1)).rev() {
+            rhs[k] -= self.c[k] * rhs[k + 1];
+        }
+    }
+
+    /// The forward sweep of the Thomas algorithm: `rhs` becomes the eliminated right-hand
+    /// side, `c` the eliminated upper diagonal.
+    fn forward<const D: usize>(
+        &mut self,
+        dirs: &[SVector<f64, D>],
+        inv_mass: &[f64],
+        rhs: &mut [f64],
+    ) {
         let n = dirs.len();
         debug_assert_eq!(inv_mass.len(), n + 1);
         debug_assert_eq!(rhs.len(), n);
@@ -67,9 +82,35 @@ impl LinkSolver {
             prev_x = xk;
             lower = upper;
         }
-        // Back substitution.
-        for k in (0..n.saturating_sub(1)).rev() {
-            rhs[k] -= self.c[k] * rhs[k + 1];
+    }
+
+    /// [`LinkSolver::solve`], then adds M^-1 J^T lambda to the flat node vectors `flat`
+    /// (node k gets (d_k lambda_k - d_(k+1) lambda_(k+1)) / m_k), the back substitution and
+    /// the update in one pass from the body up: the same operations as solving first.
+    pub fn correct<const D: usize>(
+        &mut self,
+        dirs: &[SVector<f64, D>],
+        inv_mass: &[f64],
+        rhs: &mut [f64],
+        flat: &mut [f64],
+    ) {
+        let n = dirs.len();
+        debug_assert_eq!(flat.len(), D * n);
+        self.forward(dirs, inv_mass, rhs);
+        let mut below = 0.0;
+        for k in (0..n).rev() {
+            if k + 1 < n {
+                rhs[k] -= self.c[k] * below;
+            }
+            let mut f = dirs[k] * rhs[k];
+            if k + 1 < n {
+                f -= dirs[k + 1] * below;
+            }
+            let node = &mut flat[D * k..D * k + D];
+            for (x, fc) in node.iter_mut().zip(f.iter()) {
+                *x += fc * inv_mass[k + 1];
+            }
+            below = rhs[k];
         }
     }
 }
