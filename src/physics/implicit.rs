@@ -355,30 +355,44 @@ impl<const D: usize> Linearization<D> {
             prev_r = r;
             prev_v = v;
         }
-        // Elimination from the body up: q_i = inv_i (y_i - U_i q_(i+1)), U_i = [[0, 0], [b, k]].
-        for i in (0..n).rev() {
-            let (mut ys, mut yv) = self.q[i];
-            if i + 1 < n {
-                let (qs, qv) = self.q[i + 1];
-                let (us, uv) = self.upper[i].apply(qs, &qv);
-                ys -= us;
-                yv -= uv;
+        // Elimination from the body up: q_i = inv_i (y_i - U_i q_(i+1)). U_i = [[0, 0], [b, k]]
+        // acts on the node rows only (its link row is zero, so the link row's y is kept).
+        let mut below: Option<Vector<D>> = None;
+        let mut below_s = 0.0;
+        for (q, (inv, upper)) in self
+            .q
+            .iter_mut()
+            .zip(self.inv.iter().zip(&self.upper))
+            .rev()
+        {
+            let (ys, mut yv) = *q;
+            if let Some(qv) = below {
+                yv -= upper.b * below_s + upper.k * qv;
             }
-            self.q[i] = self.inv[i].apply(ys, &yv);
+            *q = inv.apply(ys, &yv);
+            below_s = q.0;
+            below = Some(q.1);
         }
-        // Substitution down the chain: z_i = q_i - X_i z_(i-1); then x_r = b_r + beta x_v.
-        let mut prev: Option<(f64, Vector<D>)> = None;
-        for i in 0..n {
-            let (mut zs, mut zv) = self.q[i];
-            if let Some((ps, pv)) = prev {
-                let (xs, xv) = self.x[i].apply(ps, &pv);
-                zs -= xs;
-                zv -= xv;
+        // Substitution down the chain: z_i = q_i - X_i z_(i-1), X_i = inv_i L_i (L_i =
+        // [[0, -g^T], [0, k]] has a zero first column, so X_i acts on the node part only);
+        // then x_r = b_r + beta x_v.
+        let mut above = Vector::<D>::zeros();
+        for (i, ((q, x), (p, v))) in self
+            .q
+            .iter()
+            .zip(&self.x)
+            .zip(pos.chunks_exact_mut(D).zip(vel.chunks_exact_mut(D)))
+            .enumerate()
+        {
+            let mut zv = q.1;
+            if i > 0 {
+                zv -= x.k * above;
             }
-            prev = Some((zs, zv));
-            let r = get(pos, i) + zv * beta;
-            pos[D * i..D * i + D].copy_from_slice(r.as_slice());
-            vel[D * i..D * i + D].copy_from_slice(zv.as_slice());
+            for ((pc, vc), z) in p.iter_mut().zip(v.iter_mut()).zip(zv.iter()) {
+                *pc += z * beta;
+                *vc = *z;
+            }
+            above = zv;
         }
     }
 }
