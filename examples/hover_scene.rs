@@ -3,6 +3,8 @@
 //!
 //! Prints evaluations and CPU time per simulated second and the largest body-position
 //! difference against the explicit integrator at tolerance 1e-10 with the same segments.
+//! `ELASTIC=1` runs the elastic level, `NODRAG=1` drops the air loads, `ONLY=1` times the
+//! default method alone.
 
 use std::time::Instant;
 
@@ -38,6 +40,9 @@ fn run(n: i32, tol: f64, method: SolverMethod, stop: f64) -> (Vec<Vector3<f64>>,
         ..Default::default()
     };
     let mut params = params;
+    if std::env::var("ELASTIC").is_ok() {
+        params.level = tether::params::TetherLevel::Elastic;
+    }
     if std::env::var("NODRAG").is_ok() {
         (params.cd_normal, params.cd_tangential, params.body_cd_area) = (0.0, 0.0, 0.0);
     }
