@@ -201,8 +201,13 @@ pub struct Rosenbrock {
     /// example once per communication step.
     pub budget: u64,
     /// Points passed since the linearization the system holds was taken there (0: taken at
-    /// the current point; [`MAX_JACOBIAN_AGE`] or more: take a new one at the next point).
+    /// the current point; `age_limit` or more: take a new one at the next point).
     pub jacobian_age: u64,
+    /// The most points a linearization serves now (1 to [`MAX_JACOBIAN_AGE`]): halved to
+    /// below the age of one whose step was rejected, and grown by one each time one serves
+    /// its full term, so a scene whose stiff modes a held Jacobian cannot follow for long (the
+    /// paper's tether in 12 800 segments, omega h ~ 900) settles where it can.
+    pub age_limit: u64,
     /// Factorizations in the last trial step (0 when it solved with the one held).
     factored: u64,
 }
@@ -247,6 +252,7 @@ impl Rosenbrock {
             stats: Stats::default(),
             budget: DEFAULT_BUDGET,
             jacobian_age: MAX_JACOBIAN_AGE,
+            age_limit: MAX_JACOBIAN_AGE,
             factored: 0,
         }
     }
@@ -368,9 +374,14 @@ impl<S: Linearized> Method<S> for Rosenbrock {
     /// Linearizes at the new point, or keeps the linearization held while it is young
     /// enough and the system allows it.
     fn at_point(&mut self, sys: &mut S, t: f64, y: &[f64]) {
-        if self.jacobian_age + 1 < MAX_JACOBIAN_AGE && sys.reuses_linearization() {
+        let reusable = sys.reuses_linearization();
+        if self.jacobian_age + 1 < self.age_limit && reusable {
             self.jacobian_age += 1;
         } else {
+            if reusable && self.jacobian_age + 1 == self.age_limit {
+                // The held one served its full term without a rejection.
+                self.age_limit = (self.age_limit + 1).min(MAX_JACOBIAN_AGE);
+            }
             sys.linearize(t, y, &self.f0);
             self.stats.linearizations += 1;
             self.jacobian_age = 0;
@@ -384,6 +395,7 @@ impl<S: Linearized> Method<S> for Rosenbrock {
     /// this one (after evaluating f here again, which the linearization is taken from).
     fn rejected_at(&mut self, sys: &mut S, t: f64, y: &[f64]) {
         if self.jacobian_age > 0 {
+            self.age_limit = (self.jacobian_age / 2).max(1);
             sys.rhs(t, y, &mut self.f0);
             self.stats.evaluations += 1;
             self.jacobian_age = MAX_JACOBIAN_AGE;

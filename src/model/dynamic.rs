@@ -324,7 +324,18 @@ struct StepSystem<'a, const D: usize, C: NodeModel<D>> {
     absolute: &'a mut Vec<f64>,
     /// Work left in this communication step, segment evaluations.
     work: &'a mut u64,
+    /// Length of the integration span, s (the longest step it can take).
+    span: f64,
 }
+
+/// Largest omega_max h (the fastest transverse mode at the current point times the span
+/// being integrated) at which an implicit step may keep a linearization from earlier points.
+/// Beyond it a held Jacobian misplaces the stiffest modes by more than the W-method's
+/// damping covers: on the paper's hover at 0.1 s steps (omega h = 0.71 per 10 segments) a
+/// held one was as accurate as a fresh one at 6400 segments (omega h ~ 450) and let fast
+/// modes grow at 12 800 (~900: 351 rejections and 20x the steps in 30 s, none with a fresh
+/// one); a third of the largest good case leaves a margin.
+pub const REUSE_MAX_OMEGA_H: f64 = 150.0;
 
 /// Adds (sign 1) or removes (sign -1) the attachment's position and velocity from a flat
 /// state (positions then velocities) in place.
@@ -451,8 +462,11 @@ impl<const D: usize, C: NodeModel<D>> Linearized for StepSystem<'_, D, C> {
         let (pos, vel) = x.split_at_mut(m);
         self.chain.solve_linear(pos, vel);
     }
+    /// The level allows it and the fastest mode is within [`REUSE_MAX_OMEGA_H`] over the
+    /// span (from the evaluation at the current point, which the integrator made just before).
     fn reuses_linearization(&self) -> bool {
         self.chain.reuses_linearization()
+            && self.chain.transverse_frequency() * self.span <= REUSE_MAX_OMEGA_H
     }
     fn factored_for(&self, beta: f64) -> bool {
         self.chain.factored_for(beta)
@@ -790,6 +804,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                     chain: &mut self.chain,
                     absolute: &mut self.absolute,
                     work: &mut self.work,
+                    span: end - tau,
                 };
                 shift(&mut self.y, &att, -1.0);
                 let result = self.stepper.integrate(&mut sys, tau, end, &mut self.y, tol);

@@ -128,6 +128,7 @@ impl Stepper {
         }
         w.u64(self.choosing);
         w.u64(self.implicit.jacobian_age);
+        w.u64(self.implicit.age_limit);
         w.f64(self.explicit.accuracy_step);
         w.u64(match self.last_explicit {
             None => 0,
@@ -164,6 +165,10 @@ impl Stepper {
         ) = read(r)?;
         st.choosing = r.u64()?;
         st.implicit.jacobian_age = r.u64()?;
+        st.implicit.age_limit = r.u64()?;
+        if !(1..=rosenbrock::MAX_JACOBIAN_AGE).contains(&st.implicit.age_limit) {
+            return Err("linearization age limit out of range".into());
+        }
         st.explicit.accuracy_step = r.f64()?;
         if !(st.explicit.accuracy_step.is_finite() && st.explicit.accuracy_step >= 0.0) {
             return Err("step-size memory out of range".into());
