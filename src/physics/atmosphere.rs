@@ -161,16 +161,32 @@ pub fn isa_densities(
         *series = DensitySeries::about(centre);
     }
     rho[0] = series.at(z0).unwrap_or_else(|| isa_density(z0));
-    let mut z_prev = z0;
-    for i in 1..=n {
-        let z = pos[stride * i - 1];
+    let z_of = |i: usize| if i == 0 { z0 } else { pos[stride * i - 1] };
+    // Node by node from the density above: the series where it holds, else the step form.
+    let one = |rho: &mut [f64], i: usize| {
+        let z = z_of(i);
         rho[i] = match series.at(z) {
             Some(r) => r,
-            None => isa_density_near(z, z_prev, rho[i - 1]),
+            None => isa_density_near(z, z_of(i - 1), rho[i - 1]),
         };
-        z_prev = z;
+    };
+    // Blocks of SERIES_LANES nodes evaluate their series side by side: the same operations
+    // per node (so the same values), but independent chains that the processor overlaps,
+    // where one node's 14 dependent multiply-adds would leave it waiting.
+    let mut i = 1;
+    while i + SERIES_LANES <= n + 1 {
+        let z: [f64; SERIES_LANES] = std::array::from_fn(|j| z_of(i + j));
+        match series.at_lanes(&z) {
+            Some(r) => rho[i..i + SERIES_LANES].copy_from_slice(&r),
+            None => (i..i + SERIES_LANES).for_each(|j| one(rho, j)),
+        }
+        i += SERIES_LANES;
     }
+    (i..=n).for_each(|j| one(rho, j));
 }
+
+/// Nodes per block in [`isa_densities`]' series evaluation.
+const SERIES_LANES: usize = 4;
 
 /// Spacing of the altitudes (m) a [`DensitySeries`] is centred on in [`isa_densities`]: far
 /// inside its reach (above a kilometre), so the attachment moving by metres keeps one series.
@@ -315,15 +331,24 @@ impl DensitySeries {
     /// The density at geometric altitude `z` (m), kg/m^3, if the series holds there.
     #[inline]
     pub fn at(&self, z: f64) -> Option<f64> {
-        if !(z >= self.lo && z < self.hi) {
+        self.at_lanes(&[z]).map(|[r]| r)
+    }
+
+    /// The densities at the geometric altitudes `z` (m), kg/m^3, if the series holds at all
+    /// of them: each by the same Horner sum as [`DensitySeries::at`], the lanes side by side.
+    #[inline]
+    pub fn at_lanes<const L: usize>(&self, z: &[f64; L]) -> Option<[f64; L]> {
+        if !z.iter().all(|&z| z >= self.lo && z < self.hi) {
             return None;
         }
-        let d = z - self.z0;
-        let mut sum = self.c[SERIES_DEGREE];
+        let d = z.map(|z| z - self.z0);
+        let mut sum = [self.c[SERIES_DEGREE]; L];
         for c in self.c[..SERIES_DEGREE].iter().rev() {
-            sum = sum * d + c;
+            for (s, d) in sum.iter_mut().zip(&d) {
+                *s = *s * d + c;
+            }
         }
-        Some(self.rho0 * sum)
+        Some(sum.map(|s| self.rho0 * s))
     }
 }
 
