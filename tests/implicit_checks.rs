@@ -154,6 +154,45 @@ fn drag_velocity_columns_are_exact() {
     assert!(ev < 1e-6, "{ev:e}");
 }
 
+/// The paper's hover motion at time `t` (s): the airship on a 5 m circle of 40 s period in
+/// the x-z plane at 3000 m, with its jerk and snap.
+fn circle(t: f64) -> (Inputs, InputRates) {
+    use nalgebra::Vector3;
+    let (r, w) = (5.0, 2.0 * std::f64::consts::PI / 40.0);
+    let (c, s) = ((w * t).cos(), (w * t).sin());
+    let inputs = Inputs {
+        position: Vector3::new(r * c, 0.0, 3000.0 + r * s),
+        velocity: Vector3::new(-r * w * s, 0.0, r * w * c),
+        acceleration: Vector3::new(-r * w * w * c, 0.0, -r * w * w * s),
+        ..Default::default()
+    };
+    let rates = InputRates {
+        jerk: Vector3::new(r * w.powi(3) * s, 0.0, -r * w.powi(3) * c),
+        snap: Vector3::new(r * w.powi(4) * c, 0.0, r * w.powi(4) * s),
+        ..Default::default()
+    };
+    (inputs, rates)
+}
+
+/// The planar hover in 100 segments with the implicit integrator at `tol`, after `steps`
+/// communication steps of 0.1 s.
+fn hover_sim(tol: f64, steps: usize) -> Simulation {
+    let params = Parameters {
+        segments: 100,
+        planar: true,
+        tolerance: tol,
+        method: SolverMethod::Implicit,
+        ..Default::default()
+    };
+    let mut sim = Simulation::new(params, circle(0.0).0, 0.0).unwrap();
+    for k in 0..steps {
+        let (inputs, rates) = circle(k as f64 * 0.1);
+        sim.set_inputs(inputs);
+        sim.step_with(0.1, &rates).unwrap();
+    }
+    sim
+}
+
 /// The paper's planar hover (airship on a 5 m circle, 40 s period, at 3000 m; 0.1 s
 /// communication steps with exact jerk and snap) for `stop` seconds: body positions at each
 /// communication point and the work done.
@@ -163,23 +202,6 @@ fn hover(
     tol: f64,
     stop: f64,
 ) -> (Vec<nalgebra::Vector3<f64>>, tether::integrator::Stats) {
-    use nalgebra::Vector3;
-    let circle = |t: f64| {
-        let (r, w) = (5.0, 2.0 * std::f64::consts::PI / 40.0);
-        let (c, s) = ((w * t).cos(), (w * t).sin());
-        let inputs = Inputs {
-            position: Vector3::new(r * c, 0.0, 3000.0 + r * s),
-            velocity: Vector3::new(-r * w * s, 0.0, r * w * c),
-            acceleration: Vector3::new(-r * w * w * c, 0.0, -r * w * w * s),
-            ..Default::default()
-        };
-        let rates = InputRates {
-            jerk: Vector3::new(r * w.powi(3) * s, 0.0, -r * w.powi(3) * c),
-            snap: Vector3::new(r * w.powi(4) * c, 0.0, r * w.powi(4) * s),
-            ..Default::default()
-        };
-        (inputs, rates)
-    };
     let params = Parameters {
         segments: n,
         planar: true,
@@ -209,8 +231,9 @@ fn max_difference(a: &[nalgebra::Vector3<f64>], b: &[nalgebra::Vector3<f64>]) ->
 /// Against the explicit integrator at tolerance 1e-10 (which resolves every mode), the
 /// Rosenbrock-W integrator at the default tolerance 1e-6 follows the body to 1e-4 m over 60 s,
 /// with one internal step per 0.1 s communication step whatever the segment count: exactly
-/// 4 evaluations each (one at the start, three stages), none rejected, and one
-/// linearization per 20 steps. The explicit
+/// 5 evaluations each (one at the start, three stages, and one at the end, which the outputs
+/// use; at this tolerance the master's inputs do not continue the motion closely enough for
+/// it to start the next step), none rejected, and one linearization per 20 steps. The explicit
 /// integrator needs a step below 0.9 / omega_max, i.e. evaluations in proportion to n.
 #[test]
 fn implicit_hover_matches_explicit_reference_at_n_independent_cost() {
@@ -226,7 +249,7 @@ fn implicit_hover_matches_explicit_reference_at_n_independent_cost() {
         assert!(err < 1e-4, "n {n}: {err:e}");
         assert_eq!(implicit.rejected, 0);
         assert_eq!(implicit.accepted, 600);
-        assert_eq!(implicit.evaluations, 4 * 600);
+        assert_eq!(implicit.evaluations, 5 * 600);
         // One linearization serves MAX_JACOBIAN_AGE = 20 steps (issue 13).
         assert_eq!(implicit.linearizations, 600 / MAX_JACOBIAN_AGE);
     }
@@ -293,4 +316,40 @@ fn issue_13_held_linearization_travels_with_the_state() {
         assert_eq!(sim.node_positions(), copy.node_positions(), "step {k}");
     }
     assert_eq!(sim.stats(), copy.stats());
+}
+
+/// Issue 13: where the master's inputs continue the FMU's own motion (the hover's exact
+/// jerk and snap at tolerance 1e-3), each step starts from the evaluation the last one ended
+/// with: ROS2 then costs exactly two evaluations per step (its second stage and the end),
+/// plus a fresh start wherever the linearization is renewed (every 20 steps), and the body
+/// follows the explicit reference as closely as with fresh starts (1.5e-3 m measured; the
+/// bound is the tolerance times the 550 m tether, over 60 s). A state read back mid-run
+/// continues bit for bit, so the held end evaluation travels with it.
+#[test]
+fn issue_13_end_evaluation_starts_the_next_step() {
+    let (reference, _) = hover(100, SolverMethod::Explicit, 1e-10, 60.0);
+    let (body, stats) = hover(100, SolverMethod::Implicit, 1e-3, 60.0);
+    assert_eq!(stats.rejected, 0);
+    assert_eq!(stats.accepted, 600);
+    assert_eq!(stats.linearizations, 600 / MAX_JACOBIAN_AGE);
+    assert_eq!(stats.evaluations, 2 * 600 + stats.linearizations);
+    let err = max_difference(&body, &reference);
+    assert!(err < 1e-3 * 550.0, "{err:e}");
+
+    let first = hover_sim(1e-3, 137);
+    let mut w = ByteWriter::default();
+    first.encode(&mut w);
+    let mut r = ByteReader::new(&w.bytes);
+    let decoded = Simulation::decode(&mut r).expect("decodes");
+    r.finish().unwrap();
+    let mut runs = [first, decoded];
+    for k in 137..260 {
+        let (inputs, rates) = circle(k as f64 * 0.1);
+        for s in runs.iter_mut() {
+            s.set_inputs(inputs);
+            s.step_with(0.1, &rates).unwrap();
+        }
+        assert_eq!(runs[0].outputs(), runs[1].outputs(), "step {k}");
+    }
+    assert_eq!(runs[0].stats(), runs[1].stats());
 }

@@ -158,14 +158,17 @@ fn scenes() -> Vec<(&'static str, u64)> {
 /// moved at most 1.4e-7 m at tolerance 1e-6 ("spatial isa auto", "input jump"; 2.5e-4 of
 /// the error allowed, tolerance x 550 m) and 1.7e-4 m at 1e-4 ("loose hanging", 3e-3 of
 /// it), the top force 1.5e-3 N of 208 N there, with 322 evaluations instead of 315; the
-/// explicit, payout and reel-in scenes (no reuse while the winch runs) are bit for bit.
+/// explicit, payout and reel-in scenes (no reuse while the winch runs) are bit for bit; and
+/// again when each step's end evaluation (the outputs') began to be counted as integrator
+/// work (issue 13): every output and position bit for bit, evaluation counts one more per
+/// step in the scenes with a still winch.
 const RECORDED: &[(&str, u64)] = &[
-    ("spatial isa auto", 0x1e707ab782858ea4),
-    ("planar constant explicit", 0xebbd4578e71b5f28),
-    ("spatial implicit loose hanging", 0x86e8516f0cb5f6ce),
+    ("spatial isa auto", 0x6a8533b8b8e431d2),
+    ("planar constant explicit", 0x5d87502fe8b5364f),
+    ("spatial implicit loose hanging", 0x5f6ed0b5808ad061),
     ("payout splits", 0xc98459ff7171e576),
     ("reel-in merges", 0xd18723c672b40fc4),
-    ("input jump", 0xd99bc626e4f4f2f5),
+    ("input jump", 0x9c9b759429d33e8b),
 ];
 
 #[test]

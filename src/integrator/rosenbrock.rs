@@ -287,7 +287,9 @@ impl Rosenbrock {
     }
 
     /// As [`Rosenbrock::integrate`], with f(t0, y) already evaluated by the caller (`f0`, not
-    /// counted here; the system's last evaluation must be that one) when given.
+    /// counted here) when given; unless the integrator keeps its held linearization at t0
+    /// ([`Rosenbrock::keeps_linearization`]), the system's last evaluation must be that one
+    /// (a fresh linearization reads it).
     pub fn integrate_from<S2: Linearized>(
         &mut self,
         sys: &mut S2,
@@ -298,6 +300,12 @@ impl Rosenbrock {
         f0: Option<&[f64]>,
     ) -> Result<(), IntegrationError> {
         drive(self, sys, t0, t1, y, tol, f0)
+    }
+
+    /// Whether the next point keeps the linearization the system holds (it is young enough
+    /// and the system allows it there).
+    pub fn keeps_linearization<S2: Linearized>(&self, sys: &S2) -> bool {
+        self.jacobian_age + 1 < self.age_limit && sys.reuses_linearization()
     }
 
     /// One trial step from (t, y) of size h; leaves the result in `stage` and returns the
@@ -375,7 +383,7 @@ impl<S: Linearized> Method<S> for Rosenbrock {
     /// enough and the system allows it.
     fn at_point(&mut self, sys: &mut S, t: f64, y: &[f64]) {
         let reusable = sys.reuses_linearization();
-        if self.jacobian_age + 1 < self.age_limit && reusable {
+        if self.keeps_linearization(sys) {
             self.jacobian_age += 1;
         } else {
             if reusable && self.jacobian_age + 1 == self.age_limit {

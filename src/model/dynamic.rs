@@ -10,7 +10,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::io::{InputRates, Inputs, Motion, OutputRates, Outputs, attachment, embed, lift};
-use super::stepper::Stepper;
+use super::stepper::{Start, Stepper};
 use super::{SHAPE_POINTS, TetherModel, shape_fraction};
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::ModelError;
@@ -190,6 +190,28 @@ pub struct Engine<const D: usize, C: NodeModel<D>> {
     /// Work left in the current communication step, segment evaluations (set per step by
     /// [`TetherModel::set_budget`]; not part of the state).
     work: u64,
+    /// The dynamics evaluated where the last step ended (see [`EndPoint`]), if they were.
+    end: Option<EndPoint<D>>,
+    /// The slope there: f(z) of the relative state, flat (velocities, then accelerations,
+    /// m/s and m/s^2); meaningful while `end` is set.
+    end_slope: Vec<f64>,
+}
+
+/// The dynamics evaluated at the state and attachment a step ended at: the outputs there,
+/// and the slope in relative coordinates, which the next step takes as its first evaluation
+/// when the master's inputs continue the motion (see [`Engine::step`]). Computed at the end
+/// of every step of the rigid level with a still winch (one evaluation, which the outputs
+/// would otherwise make), part of the FMU state.
+#[derive(Clone, Debug)]
+struct EndPoint<const D: usize> {
+    /// The attachment and wind (m/s) it was evaluated with.
+    att: Attachment<D>,
+    wind: Vector<D>,
+    /// The chain's largest explicit step (s) and fastest transverse mode (rad/s) there.
+    max_step: f64,
+    omega: f64,
+    /// The outputs there (not encoded: an engine read back evaluates them again, to the bit).
+    outputs: Option<Outputs>,
 }
 
 /// The attachment motion a state is consistent with, and the step that led there.
@@ -326,6 +348,10 @@ struct StepSystem<'a, const D: usize, C: NodeModel<D>> {
     work: &'a mut u64,
     /// Length of the integration span, s (the longest step it can take).
     span: f64,
+    /// The fastest transverse mode (rad/s) at the integration's first point when its slope
+    /// was handed in (the chain's last evaluation is then elsewhere); cleared by the first
+    /// evaluation.
+    point_omega: Option<f64>,
 }
 
 /// Largest omega_max h (the fastest transverse mode at the current point times the span
@@ -399,6 +425,7 @@ impl<const D: usize, C: NodeModel<D>> System for StepSystem<'_, D, C> {
         2 * D * self.chain.links()
     }
     fn rhs(&mut self, t: f64, z: &[f64], dz: &mut [f64]) {
+        self.point_omega = None;
         let m = D * self.chain.links();
         let att = self.absolute(t, z);
         let wind = self.motion.wind(t - self.t0);
@@ -465,8 +492,10 @@ impl<const D: usize, C: NodeModel<D>> Linearized for StepSystem<'_, D, C> {
     /// The level allows it and the fastest mode is within [`REUSE_MAX_OMEGA_H`] over the
     /// span (from the evaluation at the current point, which the integrator made just before).
     fn reuses_linearization(&self) -> bool {
-        self.chain.reuses_linearization()
-            && self.chain.transverse_frequency() * self.span <= REUSE_MAX_OMEGA_H
+        let omega = self
+            .point_omega
+            .unwrap_or_else(|| self.chain.transverse_frequency());
+        self.chain.reuses_linearization() && omega * self.span <= REUSE_MAX_OMEGA_H
     }
     fn factored_for(&self, beta: f64) -> bool {
         self.chain.factored_for(beta)
@@ -521,6 +550,8 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             drift,
             anchor: Anchor::at(&att, 0.0),
             work: u64::MAX,
+            end: None,
+            end_slope: vec![0.0; 2 * D * n],
         })
     }
 
@@ -544,23 +575,60 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
     }
 
     fn outputs(&mut self, inputs: &Inputs, winch: &Winch) -> Outputs {
+        if let Some(o) = self.end_outputs(inputs, winch) {
+            return o;
+        }
         let m = D * self.chain.links();
         let att = self.state_at(inputs, winch);
         let wind = embed::<D>(&inputs.wind);
         let (pos, vel) = self.scratch.split_at(m);
         self.chain.evaluate(&att, &wind, pos, vel, &mut self.acc);
-        let top = lift(&self.chain.top_force(&att));
-        let last = self.chain.links() - 1;
+        Self::report(&self.chain, &att, pos, vel)
+    }
+
+    /// The outputs of the held state at the attachment `att`, from the chain's evaluation
+    /// there (which the caller just made).
+    fn outputs_here(&self, att: &Attachment<D>) -> Outputs {
+        let m = D * self.chain.links();
+        let (pos, vel) = self.y.split_at(m);
+        Self::report(&self.chain, att, pos, vel)
+    }
+
+    /// The outputs of the state (`pos`, `vel`) at `att`, from the chain's last evaluation,
+    /// which was of that state.
+    fn report(chain: &C, att: &Attachment<D>, pos: &[f64], vel: &[f64]) -> Outputs {
+        let top = lift(&chain.top_force(att));
+        let last = chain.links() - 1;
         Outputs {
             body_position: lift(&node::<D>(pos, last)),
             body_velocity: lift(&node::<D>(vel, last)),
             top_force: top,
             top_tension: top.norm(),
-            length: self.chain.total_length(),
-            min_tension: self.chain.min_tension(),
-            max_tension: self.chain.max_tension(),
-            slack_segments: self.chain.slack_segments(),
+            length: chain.total_length(),
+            min_tension: chain.min_tension(),
+            max_tension: chain.max_tension(),
+            slack_segments: chain.slack_segments(),
         }
+    }
+
+    /// The outputs the last step's end evaluation gave, when `inputs` are exactly the ones
+    /// it was made with (the inputs a step leaves are the numbers its motion ended at).
+    fn end_outputs(&self, inputs: &Inputs, winch: &Winch) -> Option<Outputs> {
+        let end = self.end.as_ref()?;
+        let same = |a: &Vector<D>, b: &Vector<D>| {
+            a.iter()
+                .zip(b.iter())
+                .all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        let att = attachment::<D>(inputs);
+        let rate = winch.effective_rate(inputs.winch_rate, self.chain.total_length());
+        let exact = rate == 0.0
+            && self.chain.top_rate() == 0.0
+            && same(&att.position, &end.att.position)
+            && same(&att.velocity, &end.att.velocity)
+            && same(&att.acceleration, &end.att.acceleration)
+            && same(&embed::<D>(&inputs.wind), &end.wind);
+        if exact { end.outputs } else { None }
     }
 
     /// Time derivatives of the outputs at the current state, inputs and input derivatives.
@@ -752,6 +820,9 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
     ) -> Result<(), ModelError> {
         let motion = Motion::<D>::new(inputs, rates);
         let mut tau = 0.0;
+        // The last step's end evaluation, offered as this step's first when the inputs
+        // continue its motion; it describes the state only until this step moves it.
+        let mut end = self.end.take();
         loop {
             let length = self.chain.total_length();
             let rate = winch.effective_rate(inputs.winch_rate, length);
@@ -771,7 +842,25 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                 let m = D * self.chain.links();
                 translate(&mut self.y[..m], &(att.position - self.anchor.position));
                 self.anchor = Anchor::at(&att, self.anchor.span);
+                // The end evaluation serves as this step's first when the attachment's
+                // velocity, acceleration (over the step) and the wind continue it to 1e-5 of
+                // the velocity tolerance. The slope's error is then that small; it recurs in
+                // the same sense step after step (a master's path against the FMU's
+                // extrapolation), so it is held well below the integrators' own error: at
+                // 1e-3 of the tolerance the paper's hover at 1e-6 (jerk and snap given; 2e-9
+                // m/s and 1e-8 m/s^2 off) ended 2.6e-6 m away, 17 % of its error. The
+                // translation changes the slope only through the density at the shifted
+                // altitudes, a few parts in 1e11 per millimetre.
+                let allowed = 1e-5 * tol * scale;
+                let wind = motion.wind(0.0);
+                end = end.filter(|e| {
+                    rate == 0.0
+                        && (att.velocity - e.att.velocity).amax() <= allowed
+                        && (att.acceleration - e.att.acceleration).amax() * h <= allowed
+                        && (wind - e.wind).amax() <= allowed
+                });
             } else {
+                end = None;
                 self.project(&att);
             }
             if rate == 0.0 && inputs.winch_rate != 0.0 && !winch.at_limit {
@@ -785,11 +874,11 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                 continue;
             }
             let next = winch.next_event(l1, length, self.chain.links(), rate);
-            let (end, event) = match next {
+            let (stop, event) = match next {
                 Some((dt, event)) if tau + dt.max(0.0) < h => (tau + dt.max(0.0), Some(event)),
                 _ => (h, None),
             };
-            if end > tau {
+            if stop > tau {
                 // The integrators work in time since the communication point (a master whose
                 // clock is Unix time, 1.7e9 s, would leave steps of 1e-6 s below the time
                 // resolution of absolute times); errors are reported in absolute time.
@@ -804,12 +893,36 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                     chain: &mut self.chain,
                     absolute: &mut self.absolute,
                     work: &mut self.work,
-                    span: end - tau,
+                    span: stop - tau,
+                    point_omega: None,
                 };
                 shift(&mut self.y, &att, -1.0);
-                let result = self.stepper.integrate(&mut sys, tau, end, &mut self.y, tol);
-                let reached = result.map_or_else(|e| e.time(), |()| end);
+                let start = end.take().map(|e| Start {
+                    slope: &self.end_slope,
+                    max_step: e.max_step,
+                    omega: e.omega,
+                });
+                sys.point_omega = start.as_ref().map(|s| s.omega);
+                let result =
+                    self.stepper
+                        .integrate_from(&mut sys, tau, stop, &mut self.y, tol, start);
+                let reached = result.map_or_else(|e| e.time(), |()| stop);
                 let att_end = sys.at(reached);
+                if result.is_ok() && event.is_none() && C::RIGID && rate == 0.0 {
+                    // Evaluated here once: the outputs at the step's end, and the next
+                    // step's first slope.
+                    // (Sized anew after a re-mesh only: no allocation in a plain step.)
+                    self.end_slope.resize(self.y.len(), 0.0);
+                    sys.rhs(reached, &self.y, &mut self.end_slope);
+                    self.stepper.count_evaluation();
+                    end = Some(EndPoint {
+                        att: att_end,
+                        wind: motion.wind(reached),
+                        max_step: sys.max_step(),
+                        omega: sys.chain.transverse_frequency(),
+                        outputs: None,
+                    });
+                }
                 shift(&mut self.y, &att_end, 1.0);
                 let m = D * self.chain.links();
                 self.drift = self.chain.length_error(&att_end, &self.y[..m]);
@@ -824,11 +937,17 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             }
             match event {
                 Some(event) => {
-                    tau = end;
+                    tau = stop;
                     let (att, wind) = (motion.attachment(tau), motion.wind(tau));
                     self.apply(event, &att, &wind, winch);
                 }
-                None => return Ok(()),
+                None => {
+                    if let Some(mut e) = end {
+                        e.outputs = Some(self.outputs_here(&e.att));
+                        self.end = Some(e);
+                    }
+                    return Ok(());
+                }
             }
         }
     }
@@ -844,6 +963,15 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         self.anchor.encode(w);
         self.stepper.encode(w);
         self.chain.encode_linearization(w);
+        w.bool(self.end.is_some());
+        if let Some(e) = &self.end {
+            for v in [e.att.position, e.att.velocity, e.att.acceleration, e.wind] {
+                v.iter().for_each(|&x| w.f64(x));
+            }
+            w.f64(e.max_step);
+            w.f64(e.omega);
+            w.f64_block(&self.end_slope);
+        }
     }
 
     fn decode(params: &Parameters, r: &mut ByteReader) -> Result<Self, String> {
@@ -869,6 +997,35 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         let anchor = Anchor::decode(r)?;
         let stepper = Stepper::decode(params, r)?;
         chain.decode_linearization(r)?;
+        let mut end_slope = vec![0.0; 2 * D * n];
+        let end = if r.bool()? {
+            let mut v = [Vector::<D>::zeros(); 4];
+            for x in v.iter_mut().flat_map(|v| v.iter_mut()) {
+                *x = r.f64()?;
+            }
+            let (max_step, omega) = (r.f64()?, r.f64()?);
+            for x in end_slope.iter_mut() {
+                *x = r.f64()?;
+            }
+            let finite = v.iter().all(|v| v.iter().all(|x| x.is_finite()))
+                && end_slope.iter().all(|x| x.is_finite());
+            if !(finite && max_step > 0.0 && omega.is_finite() && omega >= 0.0) {
+                return Err("the end-of-step evaluation must be finite".into());
+            }
+            Some(EndPoint {
+                att: Attachment {
+                    position: v[0],
+                    velocity: v[1],
+                    acceleration: v[2],
+                },
+                wind: v[3],
+                max_step,
+                omega,
+                outputs: None,
+            })
+        } else {
+            None
+        };
         Ok(Engine {
             chain,
             scratch: y.clone(),
@@ -879,6 +1036,8 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             drift,
             anchor,
             work: u64::MAX,
+            end,
+            end_slope,
         })
     }
 }
@@ -906,6 +1065,8 @@ impl<const D: usize, C: NodeModel<D>> TetherModel for Engine<D, C> {
     }
     fn set_tunables(&mut self, params: &Parameters) {
         self.chain.set_tunables(params);
+        // The end evaluation was made with the old constants.
+        self.end = None;
     }
     fn set_budget(&mut self, steps: u64, work: u64) {
         self.stepper.set_budget(steps);

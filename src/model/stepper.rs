@@ -5,6 +5,18 @@ use crate::bytes::{ByteReader, ByteWriter};
 use crate::integrator::{Dopri5, IntegrationError, Linearized, Rosenbrock, Stats, rosenbrock};
 use crate::params::{Parameters, SolverMethod};
 
+/// What the caller knows of the first point of an integration: its slope f(t0, y0), and the
+/// system's largest explicit step (s) and fastest transverse mode (rad/s) there.
+#[derive(Clone, Copy, Debug)]
+pub struct Start<'a> {
+    /// f(t0, y0).
+    pub slope: &'a [f64],
+    /// [`crate::integrator::System::max_step`] at the point, s.
+    pub max_step: f64,
+    /// The fastest transverse mode there, rad/s.
+    pub omega: f64,
+}
+
 /// The integrators of an engine and the rule that picks one (`solver.method`).
 #[derive(Clone, Debug)]
 pub struct Stepper {
@@ -52,31 +64,81 @@ impl Stepper {
         y: &mut [f64],
         tol: f64,
     ) -> Result<(), IntegrationError> {
+        self.integrate_from(sys, t0, t1, y, tol, None)
+    }
+
+    /// As [`Stepper::integrate`], with the slope at the first point handed in where the
+    /// caller has it (`start`). It is used where nothing else at that point needs the
+    /// system's own last evaluation: by the implicit integrator when it keeps its held
+    /// linearization there (the explicit one's step bound, and a fresh linearization, read
+    /// the evaluation, so they get one).
+    pub fn integrate_from<S: Linearized>(
+        &mut self,
+        sys: &mut S,
+        t0: f64,
+        t1: f64,
+        y: &mut [f64],
+        tol: f64,
+        start: Option<Start<'_>>,
+    ) -> Result<(), IntegrationError> {
+        let start = start.filter(|s| s.slope.len() == y.len());
         match self.method {
             SolverMethod::Explicit => self.explicit.integrate(sys, t0, t1, y, tol),
-            SolverMethod::Implicit => self.implicit.integrate(sys, t0, t1, y, tol),
+            SolverMethod::Implicit => {
+                let slope = start
+                    .filter(|_| self.implicit.keeps_linearization(sys))
+                    .map(|s| s.slope);
+                self.implicit.integrate_from(sys, t0, t1, y, tol, slope)
+            }
             SolverMethod::Auto => {
                 if t1 <= t0 {
                     return Ok(());
                 }
                 // The choice depends on the state and the step-size memories alone (so a
                 // restored state replays it).
-                self.f0.resize(y.len(), 0.0);
-                sys.rhs(t0, y, &mut self.f0);
-                self.choosing += 1;
-                let explicit = self.explicit_is_cheaper(sys.max_step(), t1 - t0);
+                let cap = match &start {
+                    Some(s) => s.max_step,
+                    None => {
+                        self.f0.resize(y.len(), 0.0);
+                        sys.rhs(t0, y, &mut self.f0);
+                        self.choosing += 1;
+                        sys.max_step()
+                    }
+                };
+                let explicit = self.explicit_is_cheaper(cap, t1 - t0);
                 self.last_explicit = Some(explicit);
                 if explicit {
                     // The implicit integrator linearizes afresh when it is next used.
                     self.implicit.jacobian_age = rosenbrock::MAX_JACOBIAN_AGE;
+                    if start.is_some() {
+                        self.f0.resize(y.len(), 0.0);
+                        sys.rhs(t0, y, &mut self.f0);
+                        self.choosing += 1;
+                    }
                     self.explicit
                         .integrate_from(sys, t0, t1, y, tol, Some(&self.f0))
                 } else {
+                    let slope = match start {
+                        Some(s) if self.implicit.keeps_linearization(sys) => s.slope,
+                        Some(_) => {
+                            self.f0.resize(y.len(), 0.0);
+                            sys.rhs(t0, y, &mut self.f0);
+                            self.choosing += 1;
+                            &self.f0
+                        }
+                        None => &self.f0,
+                    };
                     self.implicit
-                        .integrate_from(sys, t0, t1, y, tol, Some(&self.f0))
+                        .integrate_from(sys, t0, t1, y, tol, Some(slope))
                 }
             }
         }
+    }
+
+    /// Counts an evaluation made for the integration outside the integrators (the one at a
+    /// step's end that the next step starts from).
+    pub fn count_evaluation(&mut self) {
+        self.choosing += 1;
     }
 
     /// Whether the explicit integrator is the better one for a step of `span` (s) when its
