@@ -317,7 +317,8 @@ def plan(quick):
                     options_stop=30.0, options_repeats=1)
     return dict(segments=[5, 10, 25, 50, 100, 200, 400], tolerances=[1e-3, 1e-5, 1e-7, 1e-9],
                 ref=(800, 1e-10), budget=300.0,
-                scaling=[10, 25, 50, 100, 200, 400, 800, 1600, 3200], scaling_budget=40.0,
+                scaling=[10, 25, 50, 100, 200, 400, 800, 1600, 3200, 6400, 12800],
+                scaling_budget=40.0,
                 options_stop=120.0, options_repeats=3)
 
 
@@ -409,7 +410,7 @@ def git_state():
         return "an unknown revision"
 
 
-def slope(ns, costs, lo=25, hi=3200):
+def slope(ns, costs, lo=25, hi=12800):
     ns, costs = np.asarray(ns, float), np.asarray(costs, float)
     m = (ns >= lo) & (ns <= hi) & np.isfinite(costs) & (costs > 0)
     if m.sum() < 2:
@@ -733,8 +734,8 @@ def write_outputs(D):
             rtf = 1 / alone(best)
             head.append(f"(a) paper's hover, 100 segments, {stop:.0f} s, body within 1 cm of the "
                         f"reference: cheapest tolerance {best['tol']:g}, real-time factor "
-                        f"{rtf:.0f}x timed alone (goal >= 2000x: "
-                        f"{'met' if rtf >= 2000 else 'NOT met'}); body error "
+                        f"{rtf:.0f}x timed alone, loop included (goal >= 4500x: "
+                        f"{'met' if rtf >= 4500 else 'NOT met'}); body error "
                         f"{fmt_len(best['body_err'])}; in the grid {1 / per_s(best, 'cpu'):.0f}x")
         else:
             e = min((r["body_err"] for r in n100 if np.isfinite(r.get("body_err", np.nan))),
@@ -752,13 +753,14 @@ def write_outputs(D):
                         f"(tolerance {tref:g}), the loosest tolerance within 1 cm is {tol:g}: "
                         f"{1 / alone(r):.0f}x real time timed alone (body error "
                         f"{fmt_len(D['same_n'][tol][0])}), "
-                        f"{'met' if 1 / alone(r) >= 2000 else 'NOT met'}")
+                        f"{'met' if 1 / alone(r) >= 4500 else 'NOT met'} (goal >= 4500x)")
         io = next((r for r in by["hover"] if r["kind"] == "overhead-io"), None)
         if io and best:
             c, o = alone(best), overhead(D)
             head.append(f"    of which FMI/Python loop overhead {1e3 * o:.3f} ms per simulated s; "
-                        f"the FMU alone runs at {1 / max(c - o, 1e-12):.0f}x; the overhead alone "
-                        f"caps this loop at {1 / o:.0f}x")
+                        f"the FMU alone runs at {1 / max(c - o, 1e-12):.0f}x (goal >= 6000x: "
+                        f"{'met' if 1 / max(c - o, 1e-12) >= 6000 else 'NOT met'}); the overhead "
+                        f"alone caps this loop at {1 / o:.0f}x")
     sl = np.nan
     if D["scaling"]:
         ns = [r["n"] for r in D["scaling"]]
@@ -766,9 +768,9 @@ def write_outputs(D):
         sl, _ = slope(ns, cs)
         o = overhead(D)
         sl_model, _ = slope(ns, [c - o for c in cs])
-        hi = max(n for n in ns if n <= 3200)
+        hi = max(n for n in ns if n <= 12800)
         head.append(f"(b) cost per simulated second against segment count, log-log slope over "
-                    f"25..{hi}: {sl:.2f} (goal <= 1.2: {'met' if sl <= 1.2 else 'NOT met'}); "
+                    f"25..{hi}: {sl:.2f} (goal <= 1.0: {'met' if sl <= 1.0 else 'NOT met'}); "
                     f"FMU alone (loop overhead subtracted) {sl_model:.2f}")
     md.append("```\n" + "\n".join(head) + "\n```\n")
     for line in head:
