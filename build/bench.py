@@ -888,7 +888,7 @@ def write_outputs(D):
         hi = max(ns)
         md.append(f"\nLog-log slope over 25..{hi}: CPU {slope(ns, cs)[0]:.2f}, CPU minus loop "
                   f"overhead {slope(ns, [c - o for c in cs])[0]:.2f}, evaluations "
-                  f"{slope(ns, es)[0]:.2f} (goal for CPU: <= 1.2). Simulated durations: 60 s "
+                  f"{slope(ns, es)[0]:.2f} (goal for CPU: <= 1.0). Simulated durations: 60 s "
                   f"(quick 20 s) for n <= 50, else as many seconds up to 20 (quick 10) as a "
                   f"{P['scaling_budget']:.0f} s CPU budget allows, from a 1 s probe.\n")
 
@@ -1006,7 +1006,7 @@ def plots(D):
                       label=f"fit 25..{int(ns.max())}: slope {sl:.2f}")
         ref = cs[ns >= 25][0] if np.any(ns >= 25) else cs[0]
         n0 = ns[ns >= 25][0] if np.any(ns >= 25) else ns[0]
-        ax.loglog(ns, ref * (ns / n0) ** 1.2, color="0.7", lw=0.8, label="slope 1.2 (goal)")
+        ax.loglog(ns, ref * (ns / n0) ** 1.0, color="0.7", lw=0.8, label="slope 1.0 (goal)")
         ax.loglog(ns, ref * (ns / n0) ** 2, color="0.85", lw=0.8, label="slope 2")
         ax.axhline(1.0, color="r", lw=0.6, label="real time")
         ex = sorted((r for r in D["by"].get("hover", []) if r["kind"] == "explicit"

@@ -122,8 +122,9 @@ pub fn fnv1a(bytes: &[u8]) -> u64 {
 
 /// Magic bytes that open every serialized FMU state.
 pub const MAGIC: &[u8; 8] = b"TETHERST";
-/// Version of the serialized layout; bump on any change.
-pub const VERSION: u64 = 1;
+/// Version of the serialized layout; bump on any change (2: the held linearization, its age
+/// and term, the end-of-step evaluation and the linearization count, issue 13).
+pub const VERSION: u64 = 2;
 
 /// Wraps a payload: magic, version, the GUID it belongs to, length, payload, checksum.
 pub fn frame(guid: &str, payload: &[u8]) -> Vec<u8> {

@@ -2581,9 +2581,14 @@ fn resealed_corrupt_payloads_are_refused() {
                 tether::bytes::unframe(&guid(), &bytes).unwrap(),
             ),
         ),
-        ("layout version 2".into(), {
+        ("the previous layout version".into(), {
             let mut b = bytes.clone();
-            b[8..16].copy_from_slice(&2u64.to_le_bytes());
+            b[8..16].copy_from_slice(&(tether::bytes::VERSION - 1).to_le_bytes());
+            rechecksum(b)
+        }),
+        ("another layout version".into(), {
+            let mut b = bytes.clone();
+            b[8..16].copy_from_slice(&(tether::bytes::VERSION + 1).to_le_bytes());
             rechecksum(b)
         }),
         ("GUID length u64::MAX".into(), {
