@@ -190,8 +190,8 @@ pub struct Engine<const D: usize, C: NodeModel<D>> {
     /// Work left in the current communication step, segment evaluations (set per step by
     /// [`TetherModel::set_budget`]; not part of the state).
     work: u64,
-    /// The dynamics evaluated where the last step ended (see [`EndPoint`]), if they were.
-    end: Option<EndPoint<D>>,
+    /// The dynamics evaluated where the last step ended (see [`EndPoint`]).
+    end: EndPoint<D>,
     /// The slope there: f(z) of the relative state, flat (velocities, then accelerations,
     /// m/s and m/s^2); meaningful while `end` is set.
     end_slope: Vec<f64>,
@@ -201,17 +201,39 @@ pub struct Engine<const D: usize, C: NodeModel<D>> {
 /// and the slope in relative coordinates, which the next step takes as its first evaluation
 /// when the master's inputs continue the motion (see [`Engine::step`]). Computed at the end
 /// of every step of the rigid level with a still winch (one evaluation, which the outputs
-/// would otherwise make), part of the FMU state.
+/// would otherwise make), part of the FMU state. Kept as plain fields with flags, never as an
+/// `Option` (valgrind's memcheck reads the padding of a `None` as a use of uninitialised
+/// memory once the optimizer evaluates a condition on both sides).
 #[derive(Clone, Debug)]
 struct EndPoint<const D: usize> {
+    /// Whether it describes the held state (set at the end of a step, cleared by anything
+    /// that moves the state or changes the dynamics).
+    held: bool,
     /// The attachment and wind (m/s) it was evaluated with.
     att: Attachment<D>,
     wind: Vector<D>,
     /// The chain's largest explicit step (s) and fastest transverse mode (rad/s) there.
     max_step: f64,
     omega: f64,
-    /// The outputs there (not encoded: an engine read back evaluates them again, to the bit).
-    outputs: Option<Outputs>,
+    /// The outputs there, when `has_outputs` (not encoded: an engine read back evaluates
+    /// them again, to the bit).
+    outputs: Outputs,
+    has_outputs: bool,
+}
+
+impl<const D: usize> EndPoint<D> {
+    /// Nothing held.
+    fn none() -> Self {
+        EndPoint {
+            held: false,
+            att: Attachment::at_rest(Vector::zeros()),
+            wind: Vector::zeros(),
+            max_step: 0.0,
+            omega: 0.0,
+            outputs: Outputs::default(),
+            has_outputs: false,
+        }
+    }
 }
 
 /// The attachment motion a state is consistent with, and the step that led there.
@@ -357,10 +379,12 @@ struct StepSystem<'a, const D: usize, C: NodeModel<D>> {
 /// Largest omega_max h (the fastest transverse mode at the current point times the span
 /// being integrated) at which an implicit step may keep a linearization from earlier points.
 /// Beyond it a held Jacobian misplaces the stiffest modes by more than the W-method's
-/// damping covers: on the paper's hover at 0.1 s steps (omega h = 0.71 per 10 segments) a
-/// held one was as accurate as a fresh one at 6400 segments (omega h ~ 450) and let fast
-/// modes grow at 12 800 (~900: 351 rejections and 20x the steps in 30 s, none with a fresh
-/// one); a third of the largest good case leaves a margin.
+/// damping covers. On the paper's hover at 0.1 s steps (omega h = 0.71 per 10 segments) a
+/// held one was as accurate as a fresh one at 1600 segments (omega h ~ 114: body 2.007e-4 m
+/// against 2.003e-4 m from the converged run, at 0.77x the CPU), took no more steps at 6400
+/// (~450) over 30 s, and let fast modes grow at 12 800 (~900: 351 rejections and 20x the
+/// steps in 30 s, none with a fresh one); a third of the largest case seen to work leaves a
+/// margin.
 pub const REUSE_MAX_OMEGA_H: f64 = 150.0;
 
 /// Adds (sign 1) or removes (sign -1) the attachment's position and velocity from a flat
@@ -550,7 +574,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             drift,
             anchor: Anchor::at(&att, 0.0),
             work: u64::MAX,
-            end: None,
+            end: EndPoint::none(),
             end_slope: vec![0.0; 2 * D * n],
         })
     }
@@ -614,7 +638,10 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
     /// The outputs the last step's end evaluation gave, when `inputs` are exactly the ones
     /// it was made with (the inputs a step leaves are the numbers its motion ended at).
     fn end_outputs(&self, inputs: &Inputs, winch: &Winch) -> Option<Outputs> {
-        let end = self.end.as_ref()?;
+        let end = &self.end;
+        if !(end.held && end.has_outputs) {
+            return None;
+        }
         let same = |a: &Vector<D>, b: &Vector<D>| {
             a.iter()
                 .zip(b.iter())
@@ -628,7 +655,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             && same(&att.velocity, &end.att.velocity)
             && same(&att.acceleration, &end.att.acceleration)
             && same(&embed::<D>(&inputs.wind), &end.wind);
-        if exact { end.outputs } else { None }
+        exact.then_some(end.outputs)
     }
 
     /// Time derivatives of the outputs at the current state, inputs and input derivatives.
@@ -822,7 +849,11 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         let mut tau = 0.0;
         // The last step's end evaluation, offered as this step's first when the inputs
         // continue its motion; it describes the state only until this step moves it.
-        let mut end = self.end.take();
+        let mut offered = self.end.held;
+        self.end.held = false;
+        self.end.has_outputs = false;
+        // Whether this step's final stretch evaluated its end point.
+        let mut ended = false;
         loop {
             let length = self.chain.total_length();
             let rate = winch.effective_rate(inputs.winch_rate, length);
@@ -853,14 +884,14 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                 // altitudes, a few parts in 1e11 per millimetre.
                 let allowed = 1e-5 * tol * scale;
                 let wind = motion.wind(0.0);
-                end = end.filter(|e| {
-                    rate == 0.0
-                        && (att.velocity - e.att.velocity).amax() <= allowed
-                        && (att.acceleration - e.att.acceleration).amax() * h <= allowed
-                        && (wind - e.wind).amax() <= allowed
-                });
+                let e = &self.end;
+                offered = offered
+                    && rate == 0.0
+                    && (att.velocity - e.att.velocity).amax() <= allowed
+                    && (att.acceleration - e.att.acceleration).amax() * h <= allowed
+                    && (wind - e.wind).amax() <= allowed;
             } else {
-                end = None;
+                offered = false;
                 self.project(&att);
             }
             if rate == 0.0 && inputs.winch_rate != 0.0 && !winch.at_limit {
@@ -897,12 +928,13 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                     point_omega: None,
                 };
                 shift(&mut self.y, &att, -1.0);
-                let start = end.take().map(|e| Start {
-                    slope: &self.end_slope,
-                    max_step: e.max_step,
-                    omega: e.omega,
-                });
-                sys.point_omega = start.as_ref().map(|s| s.omega);
+                let start = Start {
+                    slope: if offered { &self.end_slope } else { &[] },
+                    max_step: self.end.max_step,
+                    omega: self.end.omega,
+                };
+                sys.point_omega = offered.then_some(self.end.omega);
+                offered = false;
                 let result =
                     self.stepper
                         .integrate_from(&mut sys, tau, stop, &mut self.y, tol, start);
@@ -915,13 +947,16 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                     self.end_slope.resize(self.y.len(), 0.0);
                     sys.rhs(reached, &self.y, &mut self.end_slope);
                     self.stepper.count_evaluation();
-                    end = Some(EndPoint {
+                    self.end = EndPoint {
+                        held: false,
                         att: att_end,
                         wind: motion.wind(reached),
                         max_step: sys.max_step(),
                         omega: sys.chain.transverse_frequency(),
-                        outputs: None,
-                    });
+                        outputs: Outputs::default(),
+                        has_outputs: false,
+                    };
+                    ended = true;
                 }
                 shift(&mut self.y, &att_end, 1.0);
                 let m = D * self.chain.links();
@@ -942,9 +977,10 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                     self.apply(event, &att, &wind, winch);
                 }
                 None => {
-                    if let Some(mut e) = end {
-                        e.outputs = Some(self.outputs_here(&e.att));
-                        self.end = Some(e);
+                    if ended {
+                        self.end.outputs = self.outputs_here(&self.end.att);
+                        self.end.has_outputs = true;
+                        self.end.held = true;
                     }
                     return Ok(());
                 }
@@ -963,8 +999,9 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         self.anchor.encode(w);
         self.stepper.encode(w);
         self.chain.encode_linearization(w);
-        w.bool(self.end.is_some());
-        if let Some(e) = &self.end {
+        w.bool(self.end.held);
+        if self.end.held {
+            let e = &self.end;
             for v in [e.att.position, e.att.velocity, e.att.acceleration, e.wind] {
                 v.iter().for_each(|&x| w.f64(x));
             }
@@ -998,7 +1035,9 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         let stepper = Stepper::decode(params, r)?;
         chain.decode_linearization(r)?;
         let mut end_slope = vec![0.0; 2 * D * n];
-        let end = if r.bool()? {
+        let end = if !r.bool()? {
+            EndPoint::none()
+        } else {
             let mut v = [Vector::<D>::zeros(); 4];
             for x in v.iter_mut().flat_map(|v| v.iter_mut()) {
                 *x = r.f64()?;
@@ -1012,7 +1051,8 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             if !(finite && max_step > 0.0 && omega.is_finite() && omega >= 0.0) {
                 return Err("the end-of-step evaluation must be finite".into());
             }
-            Some(EndPoint {
+            EndPoint {
+                held: true,
                 att: Attachment {
                     position: v[0],
                     velocity: v[1],
@@ -1021,10 +1061,9 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                 wind: v[3],
                 max_step,
                 omega,
-                outputs: None,
-            })
-        } else {
-            None
+                outputs: Outputs::default(),
+                has_outputs: false,
+            }
         };
         Ok(Engine {
             chain,
@@ -1066,7 +1105,8 @@ impl<const D: usize, C: NodeModel<D>> TetherModel for Engine<D, C> {
     fn set_tunables(&mut self, params: &Parameters) {
         self.chain.set_tunables(params);
         // The end evaluation was made with the old constants.
-        self.end = None;
+        self.end.held = false;
+        self.end.has_outputs = false;
     }
     fn set_budget(&mut self, steps: u64, work: u64) {
         self.stepper.set_budget(steps);

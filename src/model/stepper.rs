@@ -64,11 +64,16 @@ impl Stepper {
         y: &mut [f64],
         tol: f64,
     ) -> Result<(), IntegrationError> {
-        self.integrate_from(sys, t0, t1, y, tol, None)
+        let none = Start {
+            slope: &[],
+            max_step: 0.0,
+            omega: 0.0,
+        };
+        self.integrate_from(sys, t0, t1, y, tol, none)
     }
 
     /// As [`Stepper::integrate`], with the slope at the first point handed in where the
-    /// caller has it (`start`). It is used where nothing else at that point needs the
+    /// caller has it (`start`, whose slope is empty otherwise). It is used where nothing else at that point needs the
     /// system's own last evaluation: by the implicit integrator when it keeps its held
     /// linearization there (the explicit one's step bound, and a fresh linearization, read
     /// the evaluation, so they get one).
@@ -79,15 +84,14 @@ impl Stepper {
         t1: f64,
         y: &mut [f64],
         tol: f64,
-        start: Option<Start<'_>>,
+        start: Start<'_>,
     ) -> Result<(), IntegrationError> {
-        let start = start.filter(|s| s.slope.len() == y.len());
+        let given = !y.is_empty() && start.slope.len() == y.len();
         match self.method {
             SolverMethod::Explicit => self.explicit.integrate(sys, t0, t1, y, tol),
             SolverMethod::Implicit => {
-                let slope = start
-                    .filter(|_| self.implicit.keeps_linearization(sys))
-                    .map(|s| s.slope);
+                let slope =
+                    (given && self.implicit.keeps_linearization(sys)).then_some(start.slope);
                 self.implicit.integrate_from(sys, t0, t1, y, tol, slope)
             }
             SolverMethod::Auto => {
@@ -96,43 +100,43 @@ impl Stepper {
                 }
                 // The choice depends on the state and the step-size memories alone (so a
                 // restored state replays it).
-                let cap = match &start {
-                    Some(s) => s.max_step,
-                    None => {
-                        self.f0.resize(y.len(), 0.0);
-                        sys.rhs(t0, y, &mut self.f0);
-                        self.choosing += 1;
-                        sys.max_step()
-                    }
+                let cap = if given {
+                    start.max_step
+                } else {
+                    self.evaluate_start(sys, t0, y);
+                    sys.max_step()
                 };
                 let explicit = self.explicit_is_cheaper(cap, t1 - t0);
                 self.last_explicit = Some(explicit);
                 if explicit {
                     // The implicit integrator linearizes afresh when it is next used.
                     self.implicit.jacobian_age = rosenbrock::MAX_JACOBIAN_AGE;
-                    if start.is_some() {
-                        self.f0.resize(y.len(), 0.0);
-                        sys.rhs(t0, y, &mut self.f0);
-                        self.choosing += 1;
+                    if given {
+                        self.evaluate_start(sys, t0, y);
                     }
                     self.explicit
                         .integrate_from(sys, t0, t1, y, tol, Some(&self.f0))
                 } else {
-                    let slope = match start {
-                        Some(s) if self.implicit.keeps_linearization(sys) => s.slope,
-                        Some(_) => {
-                            self.f0.resize(y.len(), 0.0);
-                            sys.rhs(t0, y, &mut self.f0);
-                            self.choosing += 1;
-                            &self.f0
-                        }
-                        None => &self.f0,
+                    let slope = if !given {
+                        &self.f0
+                    } else if self.implicit.keeps_linearization(sys) {
+                        start.slope
+                    } else {
+                        self.evaluate_start(sys, t0, y);
+                        &self.f0
                     };
                     self.implicit
                         .integrate_from(sys, t0, t1, y, tol, Some(slope))
                 }
             }
         }
+    }
+
+    /// Evaluates f(t0, y) into `f0` (counted as choosing work).
+    fn evaluate_start<S: Linearized>(&mut self, sys: &mut S, t0: f64, y: &[f64]) {
+        self.f0.resize(y.len(), 0.0);
+        sys.rhs(t0, y, &mut self.f0);
+        self.choosing += 1;
     }
 
     /// Counts an evaluation made for the integration outside the integrators (the one at a
