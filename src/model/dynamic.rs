@@ -935,9 +935,9 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                 };
                 sys.point_omega = offered.then_some(self.end.omega);
                 offered = false;
-                let result =
-                    self.stepper
-                        .integrate_from(&mut sys, tau, stop, &mut self.y, tol, start);
+                let result = self
+                    .stepper
+                    .integrate(&mut sys, tau, stop, &mut self.y, tol, start);
                 let reached = result.map_or_else(|e| e.time(), |()| stop);
                 let att_end = sys.at(reached);
                 if result.is_ok() && event.is_none() && C::RIGID && rate == 0.0 {

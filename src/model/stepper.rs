@@ -17,6 +17,15 @@ pub struct Start<'a> {
     pub omega: f64,
 }
 
+impl Start<'static> {
+    /// No first point known.
+    pub const NONE: Start<'static> = Start {
+        slope: &[],
+        max_step: 0.0,
+        omega: 0.0,
+    };
+}
+
 /// The integrators of an engine and the rule that picks one (`solver.method`).
 #[derive(Clone, Debug)]
 pub struct Stepper {
@@ -55,29 +64,13 @@ impl Stepper {
         }
     }
 
-    /// Integrates `y` from `t0` to `t1` (s) with the integrator `solver.method` selects.
-    pub fn integrate<S: Linearized>(
-        &mut self,
-        sys: &mut S,
-        t0: f64,
-        t1: f64,
-        y: &mut [f64],
-        tol: f64,
-    ) -> Result<(), IntegrationError> {
-        let none = Start {
-            slope: &[],
-            max_step: 0.0,
-            omega: 0.0,
-        };
-        self.integrate_from(sys, t0, t1, y, tol, none)
-    }
-
-    /// As [`Stepper::integrate`], with the slope at the first point handed in where the
-    /// caller has it (`start`, whose slope is empty otherwise). It is used where nothing else at that point needs the
+    /// Integrates `y` from `t0` to `t1` (s) with the integrator `solver.method` selects,
+    /// with the slope at the first point handed in where the caller has it (`start`;
+    /// [`Start::NONE`] otherwise). It is used where nothing else at that point needs the
     /// system's own last evaluation: by the implicit integrator when it keeps its held
     /// linearization there (the explicit one's step bound, and a fresh linearization, read
     /// the evaluation, so they get one).
-    pub fn integrate_from<S: Linearized>(
+    pub fn integrate<S: Linearized>(
         &mut self,
         sys: &mut S,
         t0: f64,
