@@ -264,12 +264,7 @@ impl<const D: usize> Anchor<D> {
     /// (every state an engine holds is: projected at initialization and at the end of every
     /// step, and the inputs after a step are the very numbers its motion ended at).
     fn holds(&self, att: &Attachment<D>) -> bool {
-        let same = |a: &Vector<D>, b: &Vector<D>| {
-            a.iter()
-                .zip(b.iter())
-                .all(|(x, y)| x.to_bits() == y.to_bits())
-        };
-        same(&att.position, &self.position) && same(&att.velocity, &self.velocity)
+        same_bits(&att.position, &self.position) && same_bits(&att.velocity, &self.velocity)
     }
 
     /// True when a rigid chain consistent with this anchor needs no projection at the
@@ -386,6 +381,13 @@ struct StepSystem<'a, const D: usize, C: NodeModel<D>> {
 /// steps in 30 s, none with a fresh one); a third of the largest case seen to work leaves a
 /// margin.
 pub const REUSE_MAX_OMEGA_H: f64 = 150.0;
+
+/// Whether two vectors are the same bit for bit.
+fn same_bits<const D: usize>(a: &Vector<D>, b: &Vector<D>) -> bool {
+    a.iter()
+        .zip(b.iter())
+        .all(|(x, y)| x.to_bits() == y.to_bits())
+}
 
 /// Adds (sign 1) or removes (sign -1) the attachment's position and velocity from a flat
 /// state (positions then velocities) in place.
@@ -642,19 +644,14 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         if !(end.held && end.has_outputs) {
             return None;
         }
-        let same = |a: &Vector<D>, b: &Vector<D>| {
-            a.iter()
-                .zip(b.iter())
-                .all(|(x, y)| x.to_bits() == y.to_bits())
-        };
         let att = attachment::<D>(inputs);
         let rate = winch.effective_rate(inputs.winch_rate, self.chain.total_length());
         let exact = rate == 0.0
             && self.chain.top_rate() == 0.0
-            && same(&att.position, &end.att.position)
-            && same(&att.velocity, &end.att.velocity)
-            && same(&att.acceleration, &end.att.acceleration)
-            && same(&embed::<D>(&inputs.wind), &end.wind);
+            && same_bits(&att.position, &end.att.position)
+            && same_bits(&att.velocity, &end.att.velocity)
+            && same_bits(&att.acceleration, &end.att.acceleration)
+            && same_bits(&embed::<D>(&inputs.wind), &end.wind);
         exact.then_some(end.outputs)
     }
 
