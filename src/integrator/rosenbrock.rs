@@ -305,7 +305,12 @@ impl Rosenbrock {
     /// Whether the next point keeps the linearization the system holds (it is young enough
     /// and the system allows it there).
     pub fn keeps_linearization<S2: Linearized>(&self, sys: &S2) -> bool {
-        self.jacobian_age + 1 < self.age_limit && sys.reuses_linearization()
+        self.young() && sys.reuses_linearization()
+    }
+
+    /// Whether the held linearization may serve one more point by its age.
+    fn young(&self) -> bool {
+        self.jacobian_age + 1 < self.age_limit
     }
 
     /// One trial step from (t, y) of size h; leaves the result in `stage` and returns the
@@ -382,8 +387,9 @@ impl<S: Linearized> Method<S> for Rosenbrock {
     /// Linearizes at the new point, or keeps the linearization held while it is young
     /// enough and the system allows it.
     fn at_point(&mut self, sys: &mut S, t: f64, y: &[f64]) {
+        // Asked once: the system's answer costs a pass over the chain.
         let reusable = sys.reuses_linearization();
-        if self.keeps_linearization(sys) {
+        if self.young() && reusable {
             self.jacobian_age += 1;
         } else {
             if reusable && self.jacobian_age + 1 == self.age_limit {

@@ -518,10 +518,13 @@ impl<const D: usize, C: NodeModel<D>> Linearized for StepSystem<'_, D, C> {
     /// The level allows it and the fastest mode is within [`REUSE_MAX_OMEGA_H`] over the
     /// span (from the evaluation at the current point, which the integrator made just before).
     fn reuses_linearization(&self) -> bool {
-        let omega = self
-            .point_omega
-            .unwrap_or_else(|| self.chain.transverse_frequency());
-        self.chain.reuses_linearization() && omega * self.span <= REUSE_MAX_OMEGA_H
+        // The level's flags first: the frequency is a pass over the chain.
+        self.chain.reuses_linearization() && {
+            let omega = self
+                .point_omega
+                .unwrap_or_else(|| self.chain.transverse_frequency());
+            omega * self.span <= REUSE_MAX_OMEGA_H
+        }
     }
     fn factored_for(&self, beta: f64) -> bool {
         self.chain.factored_for(beta)
