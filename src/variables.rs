@@ -95,6 +95,9 @@ pub enum Vr {
     TetherShape10X,
     TetherShape10Y,
     TetherShape10Z,
+    TopMeanFx,
+    TopMeanFy,
+    TopMeanFz,
 }
 
 impl Vr {
@@ -287,6 +290,9 @@ pub fn output_value(o: &Outputs, v: Vr) -> Option<f64> {
         Vr::TopFy => o.top_force.y,
         Vr::TopFz => o.top_force.z,
         Vr::TopTension => o.top_tension,
+        Vr::TopMeanFx => o.top_mean_force.x,
+        Vr::TopMeanFy => o.top_mean_force.y,
+        Vr::TopMeanFz => o.top_mean_force.z,
         Vr::TetherLength => o.length,
         Vr::TetherMinTension => o.min_tension,
         Vr::TetherMaxTension => o.max_tension,
@@ -1037,7 +1043,44 @@ pub const VARIABLES: &[Variable] = &[
         "tether.shape[10].z",
         "tether point at s / L = 1.0 of the deployed length (the body), z",
     ),
+    output(
+        Vr::TopMeanFx,
+        "top.mean_fx",
+        "N",
+        MEAN_FORCE_X,
+        MEAN_FORCE_DEPENDENCIES,
+    ),
+    output(
+        Vr::TopMeanFy,
+        "top.mean_fy",
+        "N",
+        MEAN_FORCE_Y,
+        MEAN_FORCE_DEPENDENCIES,
+    ),
+    output(
+        Vr::TopMeanFz,
+        "top.mean_fz",
+        "N",
+        MEAN_FORCE_Z,
+        MEAN_FORCE_DEPENDENCIES,
+    ),
 ];
+
+/// What the mean top force over a step means (one sentence per component).
+macro_rules! mean_force_description {
+    ($c:literal) => {
+        concat!(
+            "mean over the last communication step of the force of the tether on the airship (its impulse over the step / the step; before the first step, the force at initialization), ",
+            $c
+        )
+    };
+}
+const MEAN_FORCE_X: &str = mean_force_description!("x");
+const MEAN_FORCE_Y: &str = mean_force_description!("y");
+const MEAN_FORCE_Z: &str = mean_force_description!("z");
+/// The mean over the step that ended at a communication point depends on no input set there
+/// (nor, before the first step, does the force at initialization it stands for).
+const MEAN_FORCE_DEPENDENCIES: &[Vr] = &[];
 
 /// Start value of a variable as it appears in the XML, from the default parameters.
 pub fn start_value(vr: Vr) -> Option<String> {
@@ -1090,6 +1133,9 @@ pub fn display_unit(vr: Vr) -> Option<&'static str> {
         | Vr::TopFy
         | Vr::TopFz
         | Vr::TopTension
+        | Vr::TopMeanFx
+        | Vr::TopMeanFy
+        | Vr::TopMeanFz
         | Vr::TetherMinTension
         | Vr::TetherMaxTension => Some("kN"),
         _ => None,

@@ -9,7 +9,9 @@
 // Index loops over several arrays of one length read plainer than zipped iterators here.
 #![allow(clippy::needless_range_loop)]
 
-use super::{DEFAULT_BUDGET, IntegrationError, Memory, Method, Stats, System, drive};
+use super::{
+    DEFAULT_BUDGET, IntegrationError, Memory, Method, Quadrand, Stats, System, add_scaled, drive,
+};
 
 // Dormand-Prince 5(4) coefficients (Hairer, Norsett & Wanner, Solving ODEs I, table 5.2).
 const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
@@ -58,6 +60,8 @@ const E: [f64; 7] = [
 #[derive(Clone, Debug, Default)]
 pub struct Dopri5 {
     k: [Vec<f64>; 7],
+    /// The system's quadrand at each stage (beside `k`).
+    g: [Quadrand; 7],
     stage: Vec<f64>,
     /// Scratch: a stage's weighted sum of slopes, then the error estimate.
     sum: Vec<f64>,
@@ -75,6 +79,9 @@ pub struct Dopri5 {
     /// Internal steps (accepted or rejected) still allowed; the caller refills it, for
     /// example once per communication step.
     pub budget: u64,
+    /// The integral of the system's quadrand over the accepted steps since the caller last
+    /// cleared it (see [`Memory::integral`]).
+    pub integral: Quadrand,
 }
 
 impl Dopri5 {
@@ -110,8 +117,8 @@ impl Dopri5 {
         self.integrate_from(sys, t0, t1, y, tol, None)
     }
 
-    /// As [`Dopri5::integrate`], with f(t0, y) already evaluated by the caller (`f0`, not
-    /// counted here) when given.
+    /// As [`Dopri5::integrate`], with f(t0, y) and the system's quadrand there already
+    /// evaluated by the caller (`f0`, not counted here) when given.
     pub fn integrate_from<S: System>(
         &mut self,
         sys: &mut S,
@@ -119,7 +126,7 @@ impl Dopri5 {
         t1: f64,
         y: &mut [f64],
         tol: f64,
-        f0: Option<&[f64]>,
+        f0: Option<(&[f64], Quadrand)>,
     ) -> Result<(), IntegrationError> {
         drive(self, sys, t0, t1, y, tol, f0)
     }
@@ -144,6 +151,7 @@ impl Dopri5 {
             }
             let (_, after) = self.k.split_at_mut(s);
             sys.rhs(t + C[s] * h, &self.stage, &mut after[0]);
+            self.g[s] = sys.quadrand();
             self.stats.evaluations += 1;
         }
         // stage holds y5 (the seventh stage's input is the fifth-order solution).
@@ -210,6 +218,17 @@ impl<S: System> Method<S> for Dopri5 {
     fn slope(&mut self) -> &mut [f64] {
         &mut self.k[0]
     }
+    fn slope_quadrand(&mut self) -> &mut Quadrand {
+        &mut self.g[0]
+    }
+    /// The fifth-order weights (the seventh stage's row of A) on the stage values.
+    fn step_integral(&self, h: f64) -> Quadrand {
+        let mut sum = [0.0; 3];
+        for (g, b) in self.g.iter().zip(&A[6]) {
+            add_scaled(&mut sum, h * b, g);
+        }
+        sum
+    }
     fn first_step(&mut self, sys: &mut S, t: f64, y: &[f64], tol: f64, span: f64) -> f64 {
         self.initial_step(sys, t, y, tol, span)
     }
@@ -238,6 +257,7 @@ impl<S: System> Method<S> for Dopri5 {
             last_error: &mut self.last_error,
             stats: &mut self.stats,
             budget: &mut self.budget,
+            integral: &mut self.integral,
         }
     }
 }

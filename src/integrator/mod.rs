@@ -41,6 +41,24 @@ pub trait System {
     fn charge(&mut self, _evaluations: u64) -> bool {
         true
     }
+    /// The integrand the integrators accumulate beside the state, at the point of the last
+    /// [`System::rhs`] call (default: none). Each method integrates it with its own weights
+    /// over every accepted step, as it would a state component whose derivative it is and
+    /// that nothing depends on; the sum is [`Memory::integral`]. The dynamic levels give the
+    /// top force (N), whose integral over a communication step is the impulse on the airship.
+    fn quadrand(&self) -> Quadrand {
+        [0.0; 3]
+    }
+}
+
+/// The integrand of [`System::quadrand`] (three components: the top force, N).
+pub type Quadrand = [f64; 3];
+
+/// a += w x, component by component.
+fn add_scaled(a: &mut Quadrand, w: f64, x: &Quadrand) {
+    for (ak, xk) in a.iter_mut().zip(x) {
+        *ak += w * xk;
+    }
 }
 
 /// What the linear algebra of one implicit trial step (linearization, factorization and the
@@ -234,6 +252,12 @@ pub trait Method<S: System> {
     fn resize(&mut self, n: usize);
     /// The buffer holding f(t, y) at the current point.
     fn slope(&mut self) -> &mut [f64];
+    /// The system's [`System::quadrand`] at the current point (beside [`Method::slope`]).
+    fn slope_quadrand(&mut self) -> &mut Quadrand;
+    /// The integral of the quadrand over the last trial step of size h, with the method's
+    /// weights on its stage values (exact for the integrand's part the method integrates
+    /// exactly: a polynomial in t up to the method's order).
+    fn step_integral(&self, h: f64) -> Quadrand;
     /// Called once f(t, y) is in [`Method::slope`] at a new point (the implicit method
     /// linearizes there).
     fn at_point(&mut self, _sys: &mut S, _t: f64, _y: &[f64]) {}
@@ -275,12 +299,16 @@ pub struct Memory<'a> {
     pub stats: &'a mut Stats,
     /// Steps left before [`IntegrationError::TooManySteps`].
     pub budget: &'a mut u64,
+    /// The integral of the system's [`System::quadrand`] over the accepted steps since the
+    /// caller last cleared it (units of the quadrand times s: the impulse, N s).
+    pub integral: &'a mut Quadrand,
 }
 
 /// The driver loop every method shares: from (t0, y) to t1 with error control at `tol`,
 /// landing exactly on t1, projecting after every accepted step and re-evaluating the slope
-/// there; `f0` is f(t0, y) when the caller has it (not counted here). On error `y` holds the
-/// solution at the time the error reports.
+/// there; `f0` is f(t0, y) with the system's quadrand there when the caller has them (not
+/// counted here). On error `y` holds the solution at the time the error reports, and the
+/// integral the accepted steps up to there.
 pub fn drive<S: System, M: Method<S>>(
     m: &mut M,
     sys: &mut S,
@@ -288,7 +316,7 @@ pub fn drive<S: System, M: Method<S>>(
     t1: f64,
     y: &mut [f64],
     tol: f64,
-    f0: Option<&[f64]>,
+    f0: Option<(&[f64], Quadrand)>,
 ) -> Result<(), IntegrationError> {
     let n = sys.dim();
     m.resize(n);
@@ -300,9 +328,13 @@ pub fn drive<S: System, M: Method<S>>(
     // slope after each projection, the first-step estimate).
     let mut charged = m.memory().stats.evaluations;
     match f0 {
-        Some(f) => m.slope().copy_from_slice(f),
+        Some((f, g)) => {
+            m.slope().copy_from_slice(f);
+            *m.slope_quadrand() = g;
+        }
         None => {
             sys.rhs(t, y, m.slope());
+            *m.slope_quadrand() = sys.quadrand();
             m.memory().stats.evaluations += 1;
         }
     }
@@ -311,6 +343,8 @@ pub fn drive<S: System, M: Method<S>>(
         for (yi, ki) in y.iter_mut().zip(slope.iter()) {
             *yi += (t1 - t0) * ki;
         }
+        let g = *m.slope_quadrand();
+        add_scaled(m.memory().integral, t1 - t0, &g);
         sys.project(t1, y);
         return Ok(());
     }
@@ -345,8 +379,10 @@ pub fn drive<S: System, M: Method<S>>(
             y.copy_from_slice(m.result());
             sys.project(t, y);
             let proposal = h;
+            let step = m.step_integral(h_try);
             {
                 let mem = m.memory();
+                add_scaled(mem.integral, 1.0, &step);
                 mem.stats.accepted += 1;
                 h = accepted(h, h_try, err, mem.last_error, exponent, rejected_last);
             }
@@ -357,6 +393,7 @@ pub fn drive<S: System, M: Method<S>>(
                 return Ok(());
             }
             sys.rhs(t, y, m.slope());
+            *m.slope_quadrand() = sys.quadrand();
             m.memory().stats.evaluations += 1;
             m.at_point(sys, t, y);
         } else {

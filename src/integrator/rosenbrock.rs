@@ -24,7 +24,10 @@
 // Index loops over several arrays of one length read plainer than zipped iterators here.
 #![allow(clippy::needless_range_loop)]
 
-use super::{DEFAULT_BUDGET, IntegrationError, Linearized, Memory, Method, Stats, drive};
+use super::{
+    DEFAULT_BUDGET, IntegrationError, Linearized, Memory, Method, Quadrand, Stats, add_scaled,
+    drive,
+};
 
 /// Most stages of a scheme here.
 const S: usize = 4;
@@ -184,6 +187,8 @@ fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
 pub struct Rosenbrock {
     tab: Tableau,
     u: [Vec<f64>; S],
+    /// The system's quadrand at each stage, then (in `step_integral`) its stage increments.
+    g: [Quadrand; S],
     f0: Vec<f64>,
     f: Vec<f64>,
     /// df/dt at the current point, where the system gives it (`has_ft`).
@@ -210,6 +215,9 @@ pub struct Rosenbrock {
     pub age_limit: u64,
     /// Factorizations in the last trial step (0 when it solved with the one held).
     factored: u64,
+    /// The integral of the system's quadrand over the accepted steps since the caller last
+    /// cleared it (see [`Memory::integral`]).
+    pub integral: Quadrand,
 }
 
 /// The most points a linearization serves, the one it was taken at included, where the
@@ -241,6 +249,7 @@ impl Rosenbrock {
         Rosenbrock {
             tab: Tableau::new(scheme),
             u: Default::default(),
+            g: Default::default(),
             f0: Vec::new(),
             f: Vec::new(),
             ft: Vec::new(),
@@ -254,6 +263,7 @@ impl Rosenbrock {
             jacobian_age: MAX_JACOBIAN_AGE,
             age_limit: MAX_JACOBIAN_AGE,
             factored: 0,
+            integral: [0.0; 3],
         }
     }
 
@@ -286,8 +296,8 @@ impl Rosenbrock {
         self.integrate_from(sys, t0, t1, y, tol, None)
     }
 
-    /// As [`Rosenbrock::integrate`], with f(t0, y) already evaluated by the caller (`f0`, not
-    /// counted here) when given; unless the integrator keeps its held linearization at t0
+    /// As [`Rosenbrock::integrate`], with f(t0, y) and the system's quadrand there already
+    /// evaluated by the caller (`f0`, not counted here) when given; unless the integrator keeps its held linearization at t0
     /// ([`Rosenbrock::keeps_linearization`]), the system's last evaluation must be that one
     /// (a fresh linearization reads it).
     pub fn integrate_from<S2: Linearized>(
@@ -297,7 +307,7 @@ impl Rosenbrock {
         t1: f64,
         y: &mut [f64],
         tol: f64,
-        f0: Option<&[f64]>,
+        f0: Option<(&[f64], Quadrand)>,
     ) -> Result<(), IntegrationError> {
         drive(self, sys, t0, t1, y, tol, f0)
     }
@@ -334,6 +344,7 @@ impl Rosenbrock {
                     axpy(self.tab.at[i][j], &self.u[j], &mut self.stage);
                 }
                 sys.rhs(t + self.tab.alpha[i] * h, &self.stage, &mut self.f);
+                self.g[i] = sys.quadrand();
                 self.stats.evaluations += 1;
             }
             let (done, rest) = self.u.split_at_mut(i);
@@ -383,6 +394,28 @@ impl<S: Linearized> Method<S> for Rosenbrock {
     }
     fn slope(&mut self) -> &mut [f64] {
         &mut self.f0
+    }
+    fn slope_quadrand(&mut self) -> &mut Quadrand {
+        &mut self.g[0]
+    }
+    /// The stage recursion of `trial` for a component whose rows of J are zero (a W-method
+    /// keeps its order for that J): u_i = gamma h g_i + gamma sum_j c_ij u_j, the integral
+    /// sum_i m_i u_i. (The f_t term is left out likewise: the autonomous form's time column
+    /// of J is zero for it.)
+    fn step_integral(&self, h: f64) -> Quadrand {
+        let gamma = self.tab.gamma;
+        let mut u = [[0.0; 3]; S];
+        let mut sum = [0.0; 3];
+        for i in 0..self.tab.stages {
+            let mut ui = [0.0; 3];
+            add_scaled(&mut ui, gamma * h, &self.g[i]);
+            for j in 0..i {
+                add_scaled(&mut ui, gamma * self.tab.c[i][j], &u[j]);
+            }
+            add_scaled(&mut sum, self.tab.m[i], &ui);
+            u[i] = ui;
+        }
+        sum
     }
     /// Linearizes at the new point, or keeps the linearization held while it is young
     /// enough and the system allows it.
@@ -439,6 +472,7 @@ impl<S: Linearized> Method<S> for Rosenbrock {
             last_error: &mut self.last_error,
             stats: &mut self.stats,
             budget: &mut self.budget,
+            integral: &mut self.integral,
         }
     }
 }

@@ -14,7 +14,7 @@ use super::stepper::{Start, Stepper};
 use super::{SHAPE_POINTS, TetherModel, shape_fraction};
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::ModelError;
-use crate::integrator::{Linearized, Stats, System};
+use crate::integrator::{Linearized, Quadrand, Stats, System};
 use crate::params::Parameters;
 use crate::payout::{Event, Winch};
 use crate::physics::chain::{Attachment, ChainProperties, Vector, node};
@@ -195,6 +195,10 @@ pub struct Engine<const D: usize, C: NodeModel<D>> {
     /// The slope there: f(z) of the relative state, flat (velocities, then accelerations,
     /// m/s and m/s^2); meaningful while `end` is set.
     end_slope: Vec<f64>,
+    /// The mean force of the tether on the airship over the last communication step (its
+    /// impulse over the step divided by the step), N; before the first step, the force at
+    /// initialization.
+    mean_force: Vector3<f64>,
 }
 
 /// The dynamics evaluated at the state and attachment a step ended at: the outputs there,
@@ -215,6 +219,8 @@ struct EndPoint<const D: usize> {
     /// The chain's largest explicit step (s) and fastest transverse mode (rad/s) there.
     max_step: f64,
     omega: f64,
+    /// The system's quadrand there (the top force, N, in 3-D).
+    quadrand: Quadrand,
     /// The outputs there, when `has_outputs` (not encoded: an engine read back evaluates
     /// them again, to the bit).
     outputs: Outputs,
@@ -230,6 +236,7 @@ impl<const D: usize> EndPoint<D> {
             wind: Vector::zeros(),
             max_step: 0.0,
             omega: 0.0,
+            quadrand: [0.0; 3],
             outputs: Outputs::default(),
             has_outputs: false,
         }
@@ -369,6 +376,9 @@ struct StepSystem<'a, const D: usize, C: NodeModel<D>> {
     /// was handed in (the chain's last evaluation is then elsewhere); cleared by the first
     /// evaluation.
     point_omega: Option<f64>,
+    /// The top force at the last evaluation, N, in 3-D (the quadrand the integrators
+    /// integrate into the impulse on the airship).
+    top: Quadrand,
 }
 
 /// Largest omega_max h (the fastest transverse mode at the current point times the span
@@ -464,6 +474,10 @@ impl<const D: usize, C: NodeModel<D>> System for StepSystem<'_, D, C> {
                 *x -= a;
             }
         }
+        self.top = lift(&self.chain.top_force(&att)).into();
+    }
+    fn quadrand(&self) -> Quadrand {
+        self.top
     }
     fn project(&mut self, t: f64, z: &mut [f64]) {
         let m = D * self.chain.links();
@@ -569,11 +583,18 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             chain.project(&att, pos, vel);
         }
         let drift = chain.length_error(&att, &y[..D * n]);
+        // The force at initialization stands for the mean until the first step.
+        let mut acc = vec![0.0; D * n];
+        {
+            let (pos, vel) = y.split_at(D * n);
+            chain.evaluate(&att, &wind, pos, vel, &mut acc);
+        }
+        let mean_force = lift(&chain.top_force(&att));
         Ok(Engine {
             chain,
             scratch: y.clone(),
             absolute: y.clone(),
-            acc: vec![0.0; D * n],
+            acc,
             y,
             stepper: Stepper::new(params.method, params.tolerance),
             drift,
@@ -581,6 +602,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             work: u64::MAX,
             end: EndPoint::none(),
             end_slope: vec![0.0; 2 * D * n],
+            mean_force,
         })
     }
 
@@ -604,15 +626,19 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
     }
 
     fn outputs(&mut self, inputs: &Inputs, winch: &Winch) -> Outputs {
-        if let Some(o) = self.end_outputs(inputs, winch) {
-            return o;
-        }
-        let m = D * self.chain.links();
-        let att = self.state_at(inputs, winch);
-        let wind = embed::<D>(&inputs.wind);
-        let (pos, vel) = self.scratch.split_at(m);
-        self.chain.evaluate(&att, &wind, pos, vel, &mut self.acc);
-        Self::report(&self.chain, &att, pos, vel)
+        let mut o = match self.end_outputs(inputs, winch) {
+            Some(o) => o,
+            None => {
+                let m = D * self.chain.links();
+                let att = self.state_at(inputs, winch);
+                let wind = embed::<D>(&inputs.wind);
+                let (pos, vel) = self.scratch.split_at(m);
+                self.chain.evaluate(&att, &wind, pos, vel, &mut self.acc);
+                Self::report(&self.chain, &att, pos, vel)
+            }
+        };
+        o.top_mean_force = self.mean_force;
+        o
     }
 
     /// The outputs of the held state at the attachment `att`, from the chain's evaluation
@@ -633,6 +659,8 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             body_velocity: lift(&node::<D>(vel, last)),
             top_force: top,
             top_tension: top.norm(),
+            // The state alone does not give it: `Engine::outputs` puts in the mean held.
+            top_mean_force: Vector3::zeros(),
             length: chain.total_length(),
             min_tension: chain.min_tension(),
             max_tension: chain.max_tension(),
@@ -847,6 +875,8 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
     ) -> Result<(), ModelError> {
         let motion = Motion::<D>::new(inputs, rates);
         let mut tau = 0.0;
+        // The impulse on the airship over this step accumulates from here.
+        self.stepper.take_integral();
         // The last step's end evaluation, offered as this step's first when the inputs
         // continue its motion; it describes the state only until this step moves it.
         let mut offered = self.end.held;
@@ -926,10 +956,12 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                     work: &mut self.work,
                     span: stop - tau,
                     point_omega: None,
+                    top: [0.0; 3],
                 };
                 shift(&mut self.y, &att, -1.0);
                 let start = Start {
                     slope: if offered { &self.end_slope } else { &[] },
+                    quadrand: self.end.quadrand,
                     max_step: self.end.max_step,
                     omega: self.end.omega,
                 };
@@ -953,6 +985,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                         wind: motion.wind(reached),
                         max_step: sys.max_step(),
                         omega: sys.chain.transverse_frequency(),
+                        quadrand: sys.quadrand(),
                         outputs: Outputs::default(),
                         has_outputs: false,
                     };
@@ -977,6 +1010,8 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                     self.apply(event, &att, &wind, winch);
                 }
                 None => {
+                    let impulse = Vector3::from(self.stepper.take_integral());
+                    self.mean_force = impulse / h;
                     if ended {
                         self.end.outputs = self.outputs_here(&self.end.att);
                         self.end.has_outputs = true;
@@ -1007,8 +1042,10 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             }
             w.f64(e.max_step);
             w.f64(e.omega);
+            e.quadrand.iter().for_each(|&x| w.f64(x));
             w.f64_block(&self.end_slope);
         }
+        self.mean_force.iter().for_each(|&x| w.f64(x));
     }
 
     fn decode(params: &Parameters, r: &mut ByteReader) -> Result<Self, String> {
@@ -1043,10 +1080,15 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                 *x = r.f64()?;
             }
             let (max_step, omega) = (r.f64()?, r.f64()?);
+            let mut quadrand = [0.0; 3];
+            for x in quadrand.iter_mut() {
+                *x = r.f64()?;
+            }
             for x in end_slope.iter_mut() {
                 *x = r.f64()?;
             }
             let finite = v.iter().all(|v| v.iter().all(|x| x.is_finite()))
+                && quadrand.iter().all(|x| x.is_finite())
                 && end_slope.iter().all(|x| x.is_finite());
             if !(finite && max_step > 0.0 && omega.is_finite() && omega >= 0.0) {
                 return Err("the end-of-step evaluation must be finite".into());
@@ -1061,10 +1103,18 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                 wind: v[3],
                 max_step,
                 omega,
+                quadrand,
                 outputs: Outputs::default(),
                 has_outputs: false,
             }
         };
+        let mut mean_force = Vector3::zeros();
+        for x in mean_force.iter_mut() {
+            *x = r.f64()?;
+        }
+        if !mean_force.iter().all(|x| x.is_finite()) {
+            return Err("the mean top force must be finite".into());
+        }
         Ok(Engine {
             chain,
             scratch: y.clone(),
@@ -1077,6 +1127,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             work: u64::MAX,
             end,
             end_slope,
+            mean_force,
         })
     }
 }

@@ -61,6 +61,10 @@ pub struct Outputs {
     pub top_force: Vector3<f64>,
     /// Its magnitude, N.
     pub top_tension: f64,
+    /// Mean of the top force over the last communication step (the impulse on the airship
+    /// over the step divided by the step), N; before the first step, the top force at
+    /// initialization.
+    pub top_mean_force: Vector3<f64>,
     /// Deployed length, m.
     pub length: f64,
     /// Smallest link tension, N (< 0: the rigid model pushes).

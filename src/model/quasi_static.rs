@@ -46,6 +46,10 @@ pub struct QuasiStatic {
     /// the outputs are a function of the state and the inputs alone (reading them at trial
     /// inputs leaves no trace).
     z_body: Option<f64>,
+    /// Mean top force over the last step, N: the mean of the steady shapes' top forces at its
+    /// two ends (the trapezoidal rule; the level has no dynamics of its own to integrate);
+    /// before the first step, the force at initialization.
+    mean_force: Vector3<f64>,
 }
 
 /// The steady shape in 3-D terms, whatever the dimension of the model.
@@ -79,6 +83,7 @@ impl QuasiStatic {
             points: Vec::new(),
             tolerance: params.tolerance,
             z_body: None,
+            mean_force: Vector3::zeros(),
         }
     }
 
@@ -115,6 +120,7 @@ impl QuasiStatic {
             body_velocity: velocity,
             top_force: shape.top_force,
             top_tension: shape.top_force.norm(),
+            top_mean_force: self.mean_force,
             length: self.length,
             min_tension: shape.min_tension,
             max_tension: shape.max_tension,
@@ -145,6 +151,7 @@ fn nan_outputs(length: f64) -> Outputs {
         body_velocity: nan,
         top_force: nan,
         top_tension: f64::NAN,
+        top_mean_force: nan,
         length,
         min_tension: f64::NAN,
         max_tension: f64::NAN,
@@ -159,6 +166,7 @@ pub fn build(params: &Parameters, inputs: &Inputs) -> Result<Box<dyn TetherModel
         .shape(inputs, params.length)
         .map_err(ModelError::Initialization)?;
     q.z_body = Some(shape.body.z - inputs.position.z);
+    q.mean_force = shape.top_force;
     q.points = shape.points;
     Ok(Box::new(q))
 }
@@ -173,6 +181,12 @@ pub fn decode(params: &Parameters, r: &mut ByteReader) -> Result<Box<dyn TetherM
     q.solves = r.u64()?;
     let z = r.f64()?;
     q.z_body = z.is_finite().then_some(z);
+    for x in q.mean_force.iter_mut() {
+        *x = r.f64()?;
+    }
+    if !q.mean_force.iter().all(|x| x.is_finite()) {
+        return Err("the mean top force must be finite".into());
+    }
     Ok(Box::new(q))
 }
 
@@ -265,9 +279,12 @@ impl TetherModel for QuasiStatic {
         // the step fails, state kept), and its body altitude starts the next solves.
         let motion = Motion::<3>::new(inputs, rates);
         let at_end = motion.inputs(h, inputs.winch_rate);
-        let shape = self
-            .shape(&at_end, length)
-            .map_err(|reason| ModelError::StepFailed { time: t, reason })?;
+        let fail = |reason| ModelError::StepFailed { time: t, reason };
+        // The start's shape for the mean force (the outputs there solved it too, but the
+        // master may have read them at other inputs since).
+        let start = self.shape(inputs, self.length).map_err(fail)?.top_force;
+        let shape = self.shape(&at_end, length).map_err(fail)?;
+        self.mean_force = (start + shape.top_force) / 2.0;
         self.length = length;
         self.z_body = Some(shape.body.z - at_end.position.z);
         self.points = shape.points;
@@ -325,6 +342,7 @@ impl TetherModel for QuasiStatic {
         w.f64(self.length);
         w.u64(self.solves);
         w.f64(self.z_body.unwrap_or(f64::NAN));
+        self.mean_force.iter().for_each(|&x| w.f64(x));
     }
 
     fn clone_box(&self) -> Box<dyn TetherModel> {

@@ -2,7 +2,9 @@
 //! step (`solver.method`): the one driver every dynamic level shares.
 
 use crate::bytes::{ByteReader, ByteWriter};
-use crate::integrator::{Dopri5, IntegrationError, Linearized, Rosenbrock, Stats, rosenbrock};
+use crate::integrator::{
+    Dopri5, IntegrationError, Linearized, Quadrand, Rosenbrock, Stats, rosenbrock,
+};
 use crate::params::{Parameters, SolverMethod};
 
 /// What the caller knows of the first point of an integration: its slope f(t0, y0), and the
@@ -11,6 +13,8 @@ use crate::params::{Parameters, SolverMethod};
 pub struct Start<'a> {
     /// f(t0, y0).
     pub slope: &'a [f64],
+    /// The system's quadrand at (t0, y0) (see [`crate::integrator::System::quadrand`]).
+    pub quadrand: Quadrand,
     /// [`crate::integrator::System::max_step`] at the point, s.
     pub max_step: f64,
     /// The fastest transverse mode there, rad/s.
@@ -21,6 +25,7 @@ impl Start<'static> {
     /// No first point known.
     pub const NONE: Start<'static> = Start {
         slope: &[],
+        quadrand: [0.0; 3],
         max_step: 0.0,
         omega: 0.0,
     };
@@ -37,6 +42,8 @@ pub struct Stepper {
     /// The integrator Auto used last (its step memory decides the next choice).
     last_explicit: Option<bool>,
     f0: Vec<f64>,
+    /// The system's quadrand beside `f0`.
+    g0: Quadrand,
 }
 
 /// From this `solver.tolerance` up the implicit integrator uses ROS2 (two stages, order 2),
@@ -61,6 +68,7 @@ impl Stepper {
             choosing: 0,
             last_explicit: None,
             f0: Vec::new(),
+            g0: [0.0; 3],
         }
     }
 
@@ -83,8 +91,8 @@ impl Stepper {
         match self.method {
             SolverMethod::Explicit => self.explicit.integrate(sys, t0, t1, y, tol),
             SolverMethod::Implicit => {
-                let slope =
-                    (given && self.implicit.keeps_linearization(sys)).then_some(start.slope);
+                let slope = (given && self.implicit.keeps_linearization(sys))
+                    .then_some((start.slope, start.quadrand));
                 self.implicit.integrate_from(sys, t0, t1, y, tol, slope)
             }
             SolverMethod::Auto => {
@@ -108,15 +116,15 @@ impl Stepper {
                         self.evaluate_start(sys, t0, y);
                     }
                     self.explicit
-                        .integrate_from(sys, t0, t1, y, tol, Some(&self.f0))
+                        .integrate_from(sys, t0, t1, y, tol, Some((&self.f0, self.g0)))
                 } else {
                     let slope = if !given {
-                        &self.f0
+                        (&self.f0[..], self.g0)
                     } else if self.implicit.keeps_linearization(sys) {
-                        start.slope
+                        (start.slope, start.quadrand)
                     } else {
                         self.evaluate_start(sys, t0, y);
-                        &self.f0
+                        (&self.f0[..], self.g0)
                     };
                     self.implicit
                         .integrate_from(sys, t0, t1, y, tol, Some(slope))
@@ -129,7 +137,17 @@ impl Stepper {
     fn evaluate_start<S: Linearized>(&mut self, sys: &mut S, t0: f64, y: &[f64]) {
         self.f0.resize(y.len(), 0.0);
         sys.rhs(t0, y, &mut self.f0);
+        self.g0 = sys.quadrand();
         self.choosing += 1;
+    }
+
+    /// The integral of the system's quadrand over the steps both integrators accepted since
+    /// the last call (units of the quadrand times s), and clears it.
+    pub fn take_integral(&mut self) -> Quadrand {
+        let (a, b) = (self.explicit.integral, self.implicit.integral);
+        self.explicit.integral = [0.0; 3];
+        self.implicit.integral = [0.0; 3];
+        [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
     }
 
     /// Counts an evaluation made for the integration outside the integrators (the one at a

@@ -1,0 +1,181 @@
+//! The mean top force over a communication step (`top.mean_fx/fy/fz`, issue 10): the impulse
+//! on the airship over the step, which each integrator accumulates from its own stage values,
+//! divided by the step. Checked against independent formulations: a chain hanging at rest
+//! (the weight, exactly), the Simpson average of the instantaneous force sampled every
+//! millisecond by a second instance (a smooth scene, both levels, both integrators), and the
+//! trapezoidal mean of the quasi-static level's end forces.
+
+use nalgebra::Vector3;
+use tether::params::{Parameters, SolverMethod, TetherLevel};
+use tether::simulation::{Inputs, Simulation};
+
+/// The paper's hover circle (5 m radius, 40 s period, x-z plane, at 3000 m) in a 5 m/s wind.
+fn hover(t: f64) -> Inputs {
+    let (r, w) = (5.0, 2.0 * std::f64::consts::PI / 40.0);
+    let (c, s) = ((w * t).cos(), (w * t).sin());
+    Inputs {
+        position: Vector3::new(r * c, 0.0, 3000.0 + r * s),
+        velocity: Vector3::new(-r * w * s, 0.0, r * w * c),
+        acceleration: Vector3::new(-r * w * w * c, 0.0, -r * w * w * s),
+        wind: Vector3::new(5.0, 0.0, 0.0),
+        ..Default::default()
+    }
+}
+
+/// At rest in still air every force is the weight at every instant, so its mean is too: to
+/// round-off of the weight (the static top force itself is exact to 1e-9, issue 10).
+#[test]
+fn issue_10_mean_force_of_a_chain_at_rest_is_its_weight() {
+    for level in [
+        TetherLevel::Rigid,
+        TetherLevel::Elastic,
+        TetherLevel::QuasiStatic,
+    ] {
+        let p = Parameters {
+            segments: 20,
+            level,
+            ..Parameters::default()
+        };
+        let at_rest = Inputs {
+            position: Vector3::new(0.0, 0.0, 3000.0),
+            ..Default::default()
+        };
+        let mut sim = Simulation::new(p, at_rest, 0.0).unwrap();
+        let weight = p.gravity * (p.body_mass + p.linear_density * p.length);
+        for k in 0..4 {
+            let o = sim.outputs();
+            let err = (o.top_mean_force - Vector3::new(0.0, 0.0, -weight)).norm() / weight;
+            // Elastic: T = EA strain is as sensitive to position round-off as EA eps |r| / l
+            // (3e-8 here), as the static checks of that level allow.
+            let allowed = if level == TetherLevel::Elastic {
+                1e-6
+            } else {
+                1e-9
+            };
+            assert!(
+                err < allowed,
+                "{level:?} after {k} steps: mean {:?} against the weight {weight} ({err:e})",
+                o.top_mean_force
+            );
+            sim.step(0.5).unwrap();
+        }
+    }
+}
+
+/// Simpson's rule over `f` sampled at equal intervals (an even number of them).
+fn simpson(f: &[Vector3<f64>]) -> Vector3<f64> {
+    let n = f.len() - 1;
+    assert!(n.is_multiple_of(2));
+    let mut sum = f[0] + f[n];
+    for (k, x) in f.iter().enumerate().take(n).skip(1) {
+        sum += x * if k % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    sum / (3.0 * n as f64)
+}
+
+/// On the hover (smooth: the force changes by a fraction of a newton in a step), the mean
+/// over each 0.1 s step equals the Simpson average of the instantaneous force that a second
+/// instance reports every millisecond along the same motion (its steps continue the motion,
+/// so it integrates the same trajectory; Simpson's error at 1 ms is ~1e-12 N here). Both run
+/// at tolerance 1e-10, so what is left is their integration error: measured up to 7e-11 of
+/// the weight (implicit), 1.5e-11 (explicit); 1e-9 allowed. The elastic level's axial mode
+/// (about 380 rad/s at 20 segments) leaves Simpson's rule at 1 ms an error of (omega dt)^4 /
+/// 180 ~ 1e-4 of its amplitude: measured up to 3.0e-9 of the weight (3.9e-10 when sampled
+/// every 0.25 ms: the sampling's own error), 1e-8 allowed. (With the winch running the two
+/// instances' trajectories themselves differ, by 3e-4 of the weight in the top force after
+/// one step: paying out makes the rigid chain's answer depend on the communication step, a
+/// separate finding; the comparison needs equal trajectories, so the winch is still here.)
+#[test]
+fn issue_10_mean_force_is_the_average_of_the_force_over_the_step() {
+    for (level, method) in [
+        (TetherLevel::Rigid, SolverMethod::Explicit),
+        (TetherLevel::Rigid, SolverMethod::Implicit),
+        (TetherLevel::Elastic, SolverMethod::Auto),
+    ] {
+        let p = Parameters {
+            segments: 20,
+            level,
+            method,
+            tolerance: 1e-10,
+            ..Parameters::default()
+        };
+        let weight = p.gravity * (p.body_mass + p.linear_density * p.length);
+        let at = hover;
+        let mut sim = Simulation::new(p, at(0.0), 0.0).unwrap();
+        let mut fine = Simulation::new(p, at(0.0), 0.0).unwrap();
+        let (h, sub) = (0.1, 100);
+        for k in 0..10 {
+            let t = k as f64 * h;
+            sim.set_inputs(at(t));
+            sim.step(h).unwrap();
+            fine.set_inputs(at(t));
+            let mut samples = vec![fine.outputs().top_force];
+            for _ in 0..sub {
+                fine.step(h / sub as f64).unwrap();
+                samples.push(fine.outputs().top_force);
+            }
+            let mean = sim.outputs().top_mean_force;
+            let reference = simpson(&samples);
+            let err = (mean - reference).norm() / weight;
+            let allowed = if level == TetherLevel::Elastic {
+                1e-8
+            } else {
+                1e-9
+            };
+            assert!(
+                err < allowed,
+                "{level:?} {method:?} step {k}: mean {mean:?} against {reference:?} \
+                 ({err:e} of the weight)"
+            );
+            // The force does change over the step: the mean is not the end value.
+            assert!((mean - sim.outputs().top_force).norm() > 1e3 * err * weight);
+        }
+    }
+}
+
+/// The quasi-static level's mean is the trapezoidal rule on the steady shapes' top forces at
+/// the step's two ends: the force at the start of each step and at its end (where the step's
+/// motion took the airship: no inputs set again), read as outputs.
+#[test]
+fn issue_10_quasi_static_mean_force_is_the_trapezoid_of_its_end_forces() {
+    let p = Parameters {
+        level: TetherLevel::QuasiStatic,
+        ..Parameters::default()
+    };
+    let mut sim = Simulation::new(p, hover(0.0), 0.0).unwrap();
+    let h = 1.0;
+    for k in 0..5 {
+        sim.set_inputs(hover(k as f64 * h));
+        let start = sim.outputs().top_force;
+        sim.step(h).unwrap();
+        let o = sim.outputs();
+        let expected = (start + o.top_force) / 2.0;
+        assert!(
+            (o.top_mean_force - expected).norm() <= 1e-9 * o.top_tension,
+            "step {k}: {:?} against {expected:?}",
+            o.top_mean_force
+        );
+    }
+}
+
+/// Read back from a serialized state, an instance reports the same mean (it is not a
+/// function of the chain's state, so the state carries it).
+#[test]
+fn issue_10_mean_force_travels_with_the_state() {
+    use tether::bytes::{ByteReader, ByteWriter};
+    for level in [TetherLevel::Rigid, TetherLevel::QuasiStatic] {
+        let p = Parameters {
+            segments: 10,
+            level,
+            ..Parameters::default()
+        };
+        let mut sim = Simulation::new(p, hover(0.0), 0.0).unwrap();
+        sim.step(0.1).unwrap();
+        let mut w = ByteWriter::default();
+        sim.encode(&mut w);
+        let mut back = Simulation::decode(&mut ByteReader::new(&w.bytes)).unwrap();
+        let mean = sim.outputs().top_mean_force;
+        assert!(mean.norm() > 0.0);
+        assert_eq!(back.outputs().top_mean_force, mean, "{level:?}");
+    }
+}
