@@ -81,16 +81,16 @@ fn simpson(f: &[Vector3<f64>]) -> Vector3<f64> {
 /// the weight (implicit), 1.5e-11 (explicit); 1e-9 allowed. The elastic level's axial mode
 /// (about 380 rad/s at 20 segments) leaves Simpson's rule at 1 ms an error of (omega dt)^4 /
 /// 180 ~ 1e-4 of its amplitude: measured up to 3.0e-9 of the weight (3.9e-10 when sampled
-/// every 0.25 ms: the sampling's own error), 1e-8 allowed. (With the winch running the two
-/// instances' trajectories themselves differ, by 3e-4 of the weight in the top force after
-/// one step: paying out makes the rigid chain's answer depend on the communication step, a
-/// separate finding; the comparison needs equal trajectories, so the winch is still here.)
+/// every 0.25 ms: the sampling's own error), 1e-8 allowed. Also with the winch paying out
+/// (the comparison found a winch started at initialization skipping its impulse, see
+/// `issue_10_a_winch_started_at_initialization_gives_its_impulse` in payout_checks.rs).
 #[test]
 fn issue_10_mean_force_is_the_average_of_the_force_over_the_step() {
-    for (level, method) in [
-        (TetherLevel::Rigid, SolverMethod::Explicit),
-        (TetherLevel::Rigid, SolverMethod::Implicit),
-        (TetherLevel::Elastic, SolverMethod::Auto),
+    for (level, method, rate) in [
+        (TetherLevel::Rigid, SolverMethod::Explicit, 0.0),
+        (TetherLevel::Rigid, SolverMethod::Implicit, 0.0),
+        (TetherLevel::Rigid, SolverMethod::Auto, 2.0),
+        (TetherLevel::Elastic, SolverMethod::Auto, 0.0),
     ] {
         let p = Parameters {
             segments: 20,
@@ -100,7 +100,10 @@ fn issue_10_mean_force_is_the_average_of_the_force_over_the_step() {
             ..Parameters::default()
         };
         let weight = p.gravity * (p.body_mass + p.linear_density * p.length);
-        let at = hover;
+        let at = |t: f64| Inputs {
+            winch_rate: rate,
+            ..hover(t)
+        };
         let mut sim = Simulation::new(p, at(0.0), 0.0).unwrap();
         let mut fine = Simulation::new(p, at(0.0), 0.0).unwrap();
         let (h, sub) = (0.1, 100);
@@ -124,7 +127,7 @@ fn issue_10_mean_force_is_the_average_of_the_force_over_the_step() {
             };
             assert!(
                 err < allowed,
-                "{level:?} {method:?} step {k}: mean {mean:?} against {reference:?} \
+                "{level:?} {method:?} rate {rate} step {k}: mean {mean:?} against {reference:?} \
                  ({err:e} of the weight)"
             );
             // The force does change over the step: the mean is not the end value.

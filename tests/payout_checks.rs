@@ -1333,3 +1333,69 @@ fn state_restore_across_remeshing_is_bit_identical() {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Regression: a winch started at initialization
+// ---------------------------------------------------------------------------------------------
+
+/// The state's velocities satisfy a payout speed of their own (the anchor's), whatever rate
+/// an evaluation at other inputs left in the chain. Before, reading the outputs of a chain
+/// initialized at rest under a winch rate of 2 m/s set the chain's rate, the first step then
+/// took the state as paid out already and skipped the impulse that starts the payout: the
+/// first step ended 2e-4 off its first link's length, which the projection removed and no
+/// tolerance saw. On the hover at tolerance 1e-10 the top force after 0.1 s was 3.5e-4 of
+/// the weight away between one step and 100 steps of 1 ms, and the answer moved by 1e-4 of
+/// the weight per decade of tolerance down to 1e-14. Now: outputs read or not, the same bits;
+/// the step size changes nothing beyond the integration error (measured up to 5.3e-11 of the
+/// weight at tolerance 1e-10; 1e-9 allowed, as for the mean force's comparison on this
+/// scene). Fails with the chain's rate in place of the anchor's (checked).
+#[test]
+fn issue_10_a_winch_started_at_initialization_gives_its_impulse() {
+    let p = Parameters {
+        segments: 20,
+        method: tether::params::SolverMethod::Explicit,
+        tolerance: 1e-10,
+        ..Parameters::default()
+    };
+    let (r, w) = (5.0, 2.0 * std::f64::consts::PI / 40.0);
+    let start = Inputs {
+        position: Vector3::new(r, 0.0, 3000.0),
+        velocity: Vector3::new(0.0, 0.0, r * w),
+        acceleration: Vector3::new(-r * w * w, 0.0, 0.0),
+        wind: Vector3::new(5.0, 0.0, 0.0),
+        winch_rate: 2.0,
+    };
+    let weight = p.gravity * (p.body_mass + p.linear_density * p.length);
+    let encoded = |sim: &Simulation| {
+        let mut w = ByteWriter::default();
+        sim.encode(&mut w);
+        w.bytes
+    };
+    let mut read = Simulation::new(p, start, 0.0).unwrap();
+    let mut unread = Simulation::new(p, start, 0.0).unwrap();
+    let mut fine = Simulation::new(p, start, 0.0).unwrap();
+    // Outputs read at init, and at another winch rate (the master trying one), leave no trace.
+    read.outputs();
+    read.set_inputs(Inputs {
+        winch_rate: -1.0,
+        ..start
+    });
+    read.outputs();
+    read.set_inputs(start);
+    read.outputs();
+    fine.outputs();
+    for k in 0..5 {
+        read.step(0.1).unwrap();
+        unread.step(0.1).unwrap();
+        for _ in 0..100 {
+            fine.step(1e-3).unwrap();
+        }
+        assert_eq!(encoded(&read), encoded(&unread), "step {k}");
+        let (a, b) = (read.outputs().top_force, fine.outputs().top_force);
+        let err = (a - b).norm() / weight;
+        assert!(
+            err < 1e-9,
+            "step {k}: top force {a:?} after 0.1 s steps, {b:?} after 1 ms steps ({err:e} of the weight)"
+        );
+    }
+}

@@ -254,15 +254,23 @@ struct Anchor<const D: usize> {
     acceleration: Vector<D>,
     /// Length of the communication step that ended here, s (0 at initialization).
     span: f64,
+    /// The payout speed l'_1 (m/s) the state's velocities satisfy (its first link's length
+    /// rate). Kept here, not read from the chain, whose rate every evaluation at other
+    /// inputs sets: reading outputs at a new winch rate must not make the next step take the
+    /// state as paid out already (issue 10: a winch started at initialization, with the
+    /// outputs read there, skipped its impulse and left the first step 2e-4 off its link
+    /// length, an error no tolerance reached).
+    rate: f64,
 }
 
 impl<const D: usize> Anchor<D> {
-    fn at(att: &Attachment<D>, span: f64) -> Self {
+    fn at(att: &Attachment<D>, span: f64, rate: f64) -> Self {
         Anchor {
             position: att.position,
             velocity: att.velocity,
             acceleration: att.acceleration,
             span,
+            rate,
         }
     }
 
@@ -328,6 +336,7 @@ impl<const D: usize> Anchor<D> {
             v.iter().for_each(|&x| w.f64(x));
         }
         w.f64(self.span);
+        w.f64(self.rate);
     }
 
     fn decode(r: &mut ByteReader) -> Result<Self, String> {
@@ -335,8 +344,9 @@ impl<const D: usize> Anchor<D> {
         for x in v.iter_mut().flat_map(|v| v.iter_mut()) {
             *x = r.f64()?;
         }
-        let span = r.f64()?;
-        if !(v.iter().all(|v| v.iter().all(|x| x.is_finite())) && span.is_finite() && span >= 0.0) {
+        let (span, rate) = (r.f64()?, r.f64()?);
+        let finite = v.iter().all(|v| v.iter().all(|x| x.is_finite())) && rate.is_finite();
+        if !(finite && span.is_finite() && span >= 0.0) {
             return Err("attachment anchor must be finite".into());
         }
         Ok(Anchor {
@@ -344,6 +354,7 @@ impl<const D: usize> Anchor<D> {
             velocity: v[1],
             acceleration: v[2],
             span,
+            rate,
         })
     }
 }
@@ -590,6 +601,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             chain.evaluate(&att, &wind, pos, vel, &mut acc);
         }
         let mean_force = lift(&chain.top_force(&att));
+        let rate = chain.top_rate();
         Ok(Engine {
             chain,
             scratch: y.clone(),
@@ -598,7 +610,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             y,
             stepper: Stepper::new(params.method, params.tolerance),
             drift,
-            anchor: Anchor::at(&att, 0.0),
+            anchor: Anchor::at(&att, 0.0, rate),
             work: u64::MAX,
             end: EndPoint::none(),
             end_slope: vec![0.0; 2 * D * n],
@@ -613,8 +625,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         let m = D * self.chain.links();
         let att = attachment::<D>(inputs);
         let rate = winch.effective_rate(inputs.winch_rate, self.chain.total_length());
-        let continued =
-            self.anchor.holds(&att) && rate.to_bits() == self.chain.top_rate().to_bits();
+        let continued = self.anchor.holds(&att) && rate.to_bits() == self.anchor.rate.to_bits();
         self.chain.set_top(self.chain.lengths()[0], rate, 0.0);
         self.scratch.copy_from_slice(&self.y);
         let (pos, vel) = self.scratch.split_at_mut(m);
@@ -808,7 +819,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         let m = D * self.chain.links();
         let (pos, vel) = self.y.split_at_mut(m);
         self.anchor.follow(&self.chain, att, pos);
-        self.anchor = Anchor::at(att, self.anchor.span);
+        self.anchor = Anchor::at(att, self.anchor.span, self.chain.top_rate());
         self.chain.project(att, pos, vel);
     }
 
@@ -891,7 +902,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                 winch.at_limit = false;
             }
             let l1 = self.chain.lengths()[0];
-            let same_rate = rate.to_bits() == self.chain.top_rate().to_bits();
+            let same_rate = rate.to_bits() == self.anchor.rate.to_bits();
             self.chain.set_top(l1, rate, 0.0);
             let att = motion.attachment(tau);
             let scale = velocity_scale(self.chain.properties().gravity, length);
@@ -902,7 +913,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                 // size, is left to the step's own projection at its end.
                 let m = D * self.chain.links();
                 translate(&mut self.y[..m], &(att.position - self.anchor.position));
-                self.anchor = Anchor::at(&att, self.anchor.span);
+                self.anchor = Anchor::at(&att, self.anchor.span, rate);
                 // The end evaluation serves as this step's first when the attachment's
                 // velocity, acceleration (over the step) and the wind continue it to 1e-5 of
                 // the velocity tolerance. The slope's error is then that small; it recurs in
@@ -994,7 +1005,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                 shift(&mut self.y, &att_end, 1.0);
                 let m = D * self.chain.links();
                 self.drift = self.chain.length_error(&att_end, &self.y[..m]);
-                self.anchor = Anchor::at(&att_end, h);
+                self.anchor = Anchor::at(&att_end, h, self.chain.top_rate());
                 result.map_err(|e| {
                     let e = e.shifted(t);
                     ModelError::StepFailed {
