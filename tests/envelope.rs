@@ -5,8 +5,9 @@
 //! The property run tries `ENVELOPE_CASES` random scenes (default 48 in CI, a few seconds;
 //! the longer run, about 4 min, is
 //! `ENVELOPE_CASES=400 cargo test --release --test envelope -- --nocapture`). Each scene
-//! draws the level, dimension, segment count, tether and body, wind, an airship motion and a
-//! communication step, and checks:
+//! draws the level, dimension, segment count, tether and body, wind, an airship motion, a
+//! winch paying out or reeling in (a third of the moving scenes) and a communication step,
+//! and checks:
 //! - initialization either succeeds or refuses with an error naming the envelope's quantity;
 //! - at rest in still air (a third of the scenes) the top tension equals the total weight to
 //!   1e-9 relative (rigid: exact statics; elastic: the same static balance);
@@ -198,9 +199,9 @@ fn issue_10_work_budget_counts_segment_evaluations() {
 thread_local! {
     /// The largest differences from the tight reference seen, with the cases they came from:
     /// the body position over tolerance x tether length, the top tension over tolerance x
-    /// the larger of the tension and the weight.
-    static WORST: std::cell::Cell<((f64, u64), (f64, u64))> =
-        const { std::cell::Cell::new(((0.0, 0), (0.0, 0))) };
+    /// the larger of the tension and the weight, the mean top force likewise.
+    static WORST: std::cell::Cell<[(f64, u64); 3]> =
+        const { std::cell::Cell::new([(0.0, 0); 3]) };
 }
 
 /// One random scene; returns (accepted at initialization, doSteps that failed).
@@ -235,6 +236,13 @@ fn property_case(index: u64) -> (bool, usize) {
     };
     let h = rng.log(1e-3, 1.0);
     let omega = rng.next() * 0.5;
+    // A winch paying out or reeling in, in a third of the moving scenes (drawn last, so the
+    // other draws of every case are what they were before the winch was added).
+    let rate = if !still && rng.next() < 1.0 / 3.0 {
+        10.0 * rng.next() - 5.0
+    } else {
+        0.0
+    };
     let inputs = |t: f64| Inputs {
         position: Vector3::new(
             speed * t,
@@ -244,7 +252,7 @@ fn property_case(index: u64) -> (bool, usize) {
         velocity: Vector3::new(speed, 0.0, 0.0),
         acceleration: Vector3::new(accel * (omega * t).sin(), 0.0, 0.0),
         wind: Vector3::new(wind, 0.0, 0.0),
-        winch_rate: 0.0,
+        winch_rate: rate,
     };
     let mut sim = match Simulation::new(p, inputs(0.0), 0.0) {
         Ok(s) => s,
@@ -297,22 +305,28 @@ fn property_case(index: u64) -> (bool, usize) {
                     );
                     let scale = ro.top_tension.max(weight);
                     let tension = (o.top_tension - ro.top_tension).abs() / (p.tolerance * scale);
+                    let mean = (o.top_mean_force - ro.top_mean_force).norm()
+                        / (p.tolerance * ro.top_mean_force.norm().max(weight));
                     if std::env::var("ENVELOPE_ONLY").is_ok() {
                         println!(
-                            "{p:?}\nwind {wind} speed {speed} accel {accel} omega {omega}\nstep {k} h {h}: T {} \
-                             vs {}, body {:?} vs {:?}, still {still}",
-                            o.top_tension, ro.top_tension, o.body_position, ro.body_position
+                            "{p:?}\nwind {wind} speed {speed} accel {accel} omega {omega} rate {rate}\nstep {k} \
+                             h {h}: T {} vs {}, mean {:?} vs {:?}, body {:?} vs {:?}, still {still}",
+                            o.top_tension,
+                            ro.top_tension,
+                            o.top_mean_force,
+                            ro.top_mean_force,
+                            o.body_position,
+                            ro.body_position
                         );
                     }
                     WORST.with(|w| {
-                        let (mut x, mut y) = w.get();
-                        if ratio > x.0 {
-                            x = (ratio, index);
+                        let mut worst = w.get();
+                        for (slot, value) in worst.iter_mut().zip([ratio, tension, mean]) {
+                            if value > slot.0 {
+                                *slot = (value, index);
+                            }
                         }
-                        if tension > y.0 {
-                            y = (tension, index);
-                        }
-                        w.set((x, y));
+                        w.set(worst);
                     });
                 }
                 let finite = o
@@ -326,7 +340,7 @@ fn property_case(index: u64) -> (bool, usize) {
                     "case {index} step {k}: {p:?}: non-finite outputs {o:?}"
                 );
                 // Link lengths at round-off of the absolute coordinates (rigid level).
-                let reach = 3000.0 + speed * (t + h) + p.length;
+                let reach = 3000.0 + speed * (t + h) + p.length.max(o.length);
                 let shortest = p.length / p.segments as f64 / 2.0;
                 let bound = (64.0 * f64::EPSILON * reach / shortest).max(1e-12);
                 assert!(
@@ -402,9 +416,10 @@ fn issue_10_property_run_over_parameters_inputs_and_step_sizes() {
     println!(
         "property run: {cases} scenes, {accepted} inside the envelope, {failed_steps} doSteps refused with the state kept"
     );
-    let ((body, bc), (tension, tc)) = WORST.with(|w| w.get());
+    let [(body, bc), (tension, tc), (mean, mc)] = WORST.with(|w| w.get());
     println!(
         "largest differences from the tight reference: body {body:.3e} x tolerance x length \
-         (case {bc}), top tension {tension:.3e} x tolerance x max(tension, weight) (case {tc})"
+         (case {bc}), top tension {tension:.3e} x tolerance x max(tension, weight) (case {tc}), \
+         mean top force {mean:.3e} x tolerance x max(|mean|, weight) (case {mc})"
     );
 }

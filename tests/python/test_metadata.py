@@ -65,8 +65,8 @@ def test_generation_date_is_the_commit_time(fmu_path):
 
 
 def test_display_units(fmu_path):
-    """kN for the top force and the tensions, km for the altitudes (no angles in the
-    interface): declared under their units with FMI 2.0's factor (display = factor x value)."""
+    """kN for the top force (and its mean over a step) and the tensions, km for the altitudes
+    (no angles in the interface): declared under their units with FMI 2.0's factor (display = factor x value)."""
     md = read_model_description(fmu_path)
     units = {u.name: {d.name: (d.factor, d.offset) for d in u.displayUnits}
              for u in md.unitDefinitions}
@@ -76,6 +76,7 @@ def test_display_units(fmu_path):
     assert shown == {
         "airship.z": "km", "body.z": "km", "top.fx": "kN", "top.fy": "kN", "top.fz": "kN",
         "top.tension": "kN", "tether.min_tension": "kN", "tether.max_tension": "kN",
+        "top.mean_fx": "kN", "top.mean_fy": "kN", "top.mean_fz": "kN",
     }
     by_name = {v.name: v for v in md.modelVariables}
     for name, display in shown.items():
