@@ -583,18 +583,63 @@ mod tests {
         }
     }
 
-    /// The transformed tableau reproduces the method's defining properties: consistency
-    /// (sum b = 1) and stiff accuracy (the last stage is the solution).
-    #[test]
-    fn tableau_is_consistent() {
-        for sc in [ROS34PW2, ROS2] {
-            assert!(
-                (sc.b.iter().sum::<f64>() - 1.0).abs() < 1e-14,
-                "{}",
-                sc.name
-            );
-            assert!((sc.b_embedded.iter().sum::<f64>() - 1.0).abs() < 1e-14);
+    /// Residuals of a scheme's W-order conditions up to order 3 for weights `b` (Steihaug &
+    /// Wolfbrandt 1979; Hairer & Wanner IV.7): with alpha = A 1, g = G 1 (the diagonal
+    /// included), b 1 - 1; b alpha - 1/2, b g; b alpha^2 - 1/3, b A alpha - 1/6, b A g,
+    /// b G alpha, b G g. An order-p W-method satisfies those of order <= p for any J; with the
+    /// exact Jacobian only their sums per classical tree must vanish (b (alpha + g) - 1/2 and
+    /// the sum of the last four); with J - f_y = O(h) the classical ones and b g.
+    fn w_residuals(sc: &Scheme, b: &[f64; S]) -> [f64; 8] {
+        let n = sc.stages;
+        let alpha: Vec<f64> = (0..n).map(|i| sc.a[i].iter().sum()).collect();
+        let g: Vec<f64> = (0..n).map(|i| sc.g[i].iter().sum()).collect();
+        let dot = |x: &[f64]| -> f64 { (0..n).map(|i| b[i] * x[i]).sum() };
+        let times = |m: &[[f64; S]; S], x: &[f64]| -> Vec<f64> {
+            (0..n)
+                .map(|i| (0..n).map(|j| m[i][j] * x[j]).sum())
+                .collect()
+        };
+        let sq: Vec<f64> = alpha.iter().map(|a| a * a).collect();
+        [
+            dot(&[1.0; S][..n]) - 1.0,
+            dot(&alpha) - 0.5,
+            dot(&g),
+            dot(&sq) - 1.0 / 3.0,
+            dot(&times(&sc.a, &alpha)) - 1.0 / 6.0,
+            dot(&times(&sc.a, &g)),
+            dot(&times(&sc.g, &alpha)),
+            dot(&times(&sc.g, &g)),
+        ]
+    }
+
+    /// The stability function at infinity, R(inf) = 1 - b (A + G)^-1 1, for weights `b`.
+    fn r_inf(sc: &Scheme, b: &[f64; S]) -> f64 {
+        let mut x = [0.0; S];
+        for i in 0..sc.stages {
+            let below: f64 = (0..i).map(|j| (sc.a[i][j] + sc.g[i][j]) * x[j]).sum();
+            x[i] = (1.0 - below) / sc.g[i][i];
         }
+        1.0 - (0..sc.stages).map(|i| b[i] * x[i]).sum::<f64>()
+    }
+
+    /// The tables as published: each scheme's W-order, its classical order, R(inf) of the
+    /// solution and of the embedded one, and stiff accuracy where claimed.
+    #[test]
+    fn order_conditions_and_stability() {
+        let zero = |r: &[f64], what: &str| {
+            for (k, x) in r.iter().enumerate() {
+                assert!(x.abs() < 1e-15, "{what}: condition {k} off by {x:e}");
+            }
+        };
+        // ROS34PW2: W-order 3, embedded W-order 2, L-stable (embedded R(inf) 0.48, as PETSc
+        // states), stiffly accurate (the last row of A + G is b).
+        zero(&w_residuals(&ROS34PW2, &ROS34PW2.b), "ROS34PW2");
+        zero(
+            &w_residuals(&ROS34PW2, &ROS34PW2.b_embedded)[..3],
+            "ROS34PW2 embedded",
+        );
+        assert!(r_inf(&ROS34PW2, &ROS34PW2.b).abs() < 1e-14);
+        assert!((r_inf(&ROS34PW2, &ROS34PW2.b_embedded) + 0.478_349_767).abs() < 1e-8);
         let (a, g, b) = (ROS34PW2.a, ROS34PW2.g, ROS34PW2.b);
         for j in 0..S {
             assert!(
@@ -603,13 +648,64 @@ mod tests {
             );
         }
         assert_eq!(Tableau::new(&ROS34PW2).alpha[3], 1.0);
-        // ROS2's W-order-2 conditions and L-stability.
-        let (a, g, b) = (ROS2.a, ROS2.g, ROS2.b);
-        assert!((b[1] * a[1][0] - 0.5).abs() < 1e-15);
-        assert!((g[0][0] + b[1] * g[1][0]).abs() < 1e-15);
-        let gam = g[0][0];
-        let r_inf = 1.0 - b[0] / gam - b[1] * (1.0 - (a[1][0] + g[1][0]) / gam) / gam;
-        assert!(r_inf.abs() < 1e-14, "R(inf) = {r_inf}");
+        // ROS2: W-order 2, L-stable; the embedded Euler step W-order 1.
+        zero(&w_residuals(&ROS2, &ROS2.b)[..3], "ROS2");
+        zero(&w_residuals(&ROS2, &ROS2.b_embedded)[..1], "ROS2 embedded");
+        assert!(r_inf(&ROS2, &ROS2.b).abs() < 1e-14);
+        for sc in [ROS34PW2, ROS2] {
+            assert_eq!(sc.g[0][0], Tableau::new(&sc).gamma, "{}", sc.name);
+            for i in 0..sc.stages {
+                assert_eq!(sc.g[i][i], sc.g[0][0], "{}: constant diagonal", sc.name);
+            }
+        }
+    }
+
+    /// Why no scheme here saves ROS34PW2's fourth stage: no three-stage method is a W-method
+    /// of order 3. With J = 0 the scheme is the explicit method (A, b), so A, b must be of
+    /// order 3 (b3 a32 c2 = 1/6 with alpha = (0, c2, c3)); then b A g = 0 forces
+    /// g21 = -3 gamma c2, b G alpha = 0 forces g32 = -gamma / (2 b3 c2), b g = 0 fixes g31,
+    /// and b G g = b3 g32 g21 - gamma^2 = gamma^2 / 2, never 0. Checked on two third-order
+    /// explicit methods (Kutta's and Heun's) with ROS34PW2's gamma.
+    #[test]
+    fn no_three_stage_w_method_of_order_3() {
+        let gamma = G4;
+        // (c2, c3, a32, b): a31 = c3 - a32.
+        for (c2, c3, a32, b) in [
+            (0.5, 1.0, 2.0, [1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0]),
+            (1.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0, [0.25, 0.0, 0.75]),
+        ] {
+            let g21 = -3.0 * gamma * c2;
+            let g32 = -gamma / (2.0 * b[2] * c2);
+            let g31 = (-gamma - b[1] * g21) / b[2] - g32;
+            let sc = Scheme {
+                name: "three stages",
+                stages: 3,
+                embedded_order: 2,
+                a: [
+                    [0.0; S],
+                    [c2, 0.0, 0.0, 0.0],
+                    [c3 - a32, a32, 0.0, 0.0],
+                    [0.0; S],
+                ],
+                g: [
+                    [gamma, 0.0, 0.0, 0.0],
+                    [g21, gamma, 0.0, 0.0],
+                    [g31, g32, gamma, 0.0],
+                    [0.0; S],
+                ],
+                b: [b[0], b[1], b[2], 0.0],
+                b_embedded: [1.0, 0.0, 0.0, 0.0],
+            };
+            let r = w_residuals(&sc, &sc.b);
+            for (k, x) in r[..7].iter().enumerate() {
+                assert!(x.abs() < 1e-14, "c2 = {c2}: condition {k} off by {x:e}");
+            }
+            assert!(
+                (r[7] - 0.5 * gamma * gamma).abs() < 1e-14,
+                "b G g = {} for c2 = {c2}",
+                r[7]
+            );
+        }
     }
 
     /// Order 3 (ROS34PW2) and 2 (ROS2): halving a fixed step divides the error at t = 1 by
