@@ -51,6 +51,24 @@ pub struct Stepper {
 /// ROS2 takes one step per communication step up to here (2 evaluations, body within 1.2 mm of
 /// the converged solution) where ROS34PW2 takes one of 4 evaluations; at 1e-6 ROS2 needs 57
 /// evaluations per simulated second to ROS34PW2's 40, and at 1e-7 147 to 43.
+///
+/// Where ROS34PW2 would be cheaper at equal accuracy (issue 13, `examples/peer_accuracy.rs`
+/// and the bench scenes at 100 segments, each scheme forced at each tolerance): on the MoorDyn
+/// peer's hover (constant density, body error against 400 segments at 1e-9 over 400..600 s,
+/// of which 4.0e-4 m is the 100-segment discretization) ROS34PW2 at 1e-4 is within the peer's
+/// 5e-4 m (4.00e-4, 4 evaluations and 301k instructions per step) for 11 % less than at 1e-6
+/// (4.03e-4, 5 evaluations, 340k: its step's end no longer continues the inputs closely
+/// enough to start the next), where ROS2 stays at 1.48e-3 m down to 1e-5 and needs 3e-7 (89
+/// evaluations per simulated second). But on the drop (against 100 segments at 1e-9) ROS2 at
+/// 1e-4 is 9.1e-4 m off for 295 evaluations per simulated second where ROS34PW2 is 8.7e-3 m
+/// off for 152 and 3.7e-3 m for 313 at 1e-5, and on the station keeping and the tow the
+/// discretization error hides the difference while ROS34PW2 costs 1.5 times the CPU: so the
+/// switch stays here. A three-stage scheme saves a stage but cannot be a W-method of order 3
+/// (no three-stage one is); ROS3Pw (Rang & Angermann 2005; W-order 2, R(inf) = -0.73) at 1e-4
+/// met the hover's 5e-4 m with 246k-255k instructions per step only with the Jacobian held
+/// for at most 5-10 points (5.3e-4 m at 20), took 2.8 steps per communication step at 1e-6,
+/// was 5.8e-2 m off on the drop at 1e-4 and left the tow's top tension 1.1e-4 off after the
+/// gust (ROS34PW2 3.1e-5).
 pub const ROS2_FROM_TOLERANCE: f64 = 1e-5;
 
 impl Stepper {
