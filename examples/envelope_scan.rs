@@ -17,15 +17,14 @@ use nalgebra::Vector3;
 use tether::params::{Parameters, SolverMethod};
 use tether::simulation::{Inputs, Simulation};
 
+#[path = "common/circle.rs"]
+mod circle;
+
+/// The hover circle in a 5 m/s wind.
 fn at(t: f64) -> Inputs {
-    let (r, w) = (5.0, 2.0 * std::f64::consts::PI / 40.0);
-    let (c, s) = ((w * t).cos(), (w * t).sin());
     Inputs {
-        position: Vector3::new(r * c, 0.0, 3000.0 + r * s),
-        velocity: Vector3::new(-r * w * s, 0.0, r * w * c),
-        acceleration: Vector3::new(-r * w * w * c, 0.0, -r * w * w * s),
         wind: Vector3::new(5.0, 0.0, 0.0),
-        ..Default::default()
+        ..circle::circle(t).0
     }
 }
 

@@ -13,7 +13,7 @@ use tether::integrator::rosenbrock::MAX_JACOBIAN_AGE;
 use tether::params::{Parameters, SolverMethod};
 use tether::physics::atmosphere::Atmosphere;
 use tether::physics::chain::{Attachment, Chain, ChainProperties, Vector};
-use tether::simulation::{InputRates, Inputs, Simulation};
+use tether::simulation::{Inputs, Simulation};
 
 const G: f64 = 9.80665;
 
@@ -154,25 +154,9 @@ fn drag_velocity_columns_are_exact() {
     assert!(ev < 1e-6, "{ev:e}");
 }
 
-/// The paper's hover motion at time `t` (s): the airship on a 5 m circle of 40 s period in
-/// the x-z plane at 3000 m, with its jerk and snap.
-fn circle(t: f64) -> (Inputs, InputRates) {
-    use nalgebra::Vector3;
-    let (r, w) = (5.0, 2.0 * std::f64::consts::PI / 40.0);
-    let (c, s) = ((w * t).cos(), (w * t).sin());
-    let inputs = Inputs {
-        position: Vector3::new(r * c, 0.0, 3000.0 + r * s),
-        velocity: Vector3::new(-r * w * s, 0.0, r * w * c),
-        acceleration: Vector3::new(-r * w * w * c, 0.0, -r * w * w * s),
-        ..Default::default()
-    };
-    let rates = InputRates {
-        jerk: Vector3::new(r * w.powi(3) * s, 0.0, -r * w.powi(3) * c),
-        snap: Vector3::new(r * w.powi(4) * c, 0.0, r * w.powi(4) * s),
-        ..Default::default()
-    };
-    (inputs, rates)
-}
+#[path = "../examples/common/circle.rs"]
+mod circle;
+use circle::circle;
 
 /// The planar hover in 100 segments with the implicit integrator at `tol`, after `steps`
 /// communication steps of 0.1 s.

@@ -9,16 +9,14 @@ use nalgebra::Vector3;
 use tether::params::{Parameters, SolverMethod, TetherLevel};
 use tether::simulation::{Inputs, Simulation};
 
+#[path = "../examples/common/circle.rs"]
+mod circle;
+
 /// The paper's hover circle (5 m radius, 40 s period, x-z plane, at 3000 m) in a 5 m/s wind.
 fn hover(t: f64) -> Inputs {
-    let (r, w) = (5.0, 2.0 * std::f64::consts::PI / 40.0);
-    let (c, s) = ((w * t).cos(), (w * t).sin());
     Inputs {
-        position: Vector3::new(r * c, 0.0, 3000.0 + r * s),
-        velocity: Vector3::new(-r * w * s, 0.0, r * w * c),
-        acceleration: Vector3::new(-r * w * w * c, 0.0, -r * w * w * s),
         wind: Vector3::new(5.0, 0.0, 0.0),
-        ..Default::default()
+        ..circle::circle(t).0
     }
 }
 
