@@ -422,13 +422,16 @@ impl<const D: usize> Chain<D> {
     fn compute_forces(&mut self, att: &Attachment<D>, wind: &Vector<D>, pos: &[f64], vel: &[f64]) {
         let n = self.links();
         let g = self.gravity();
-        for i in 0..=n {
-            self.ws.force[i] = g * self.mass[i];
+        let p = &self.props;
+        let law = DragLaw::of(p);
+        if p.drag_free() || law.is_zero() {
+            for (f, m) in self.ws.force.iter_mut().zip(&self.mass) {
+                *f = g * *m;
+            }
         }
-        if self.props.drag_free() {
+        if p.drag_free() {
             return;
         }
-        let p = &self.props;
         if p.atmosphere.is_uniform() {
             let rho = p.atmosphere.density(0.0);
             self.ws.rho.iter_mut().for_each(|r| *r = rho);
@@ -442,18 +445,31 @@ impl<const D: usize> Chain<D> {
                 &mut self.ws.series,
             );
         }
-        let law = DragLaw::of(p);
         let mut v_prev = att.velocity;
-        for k in 0..n {
-            let v_next = node::<D>(vel, k);
-            if !law.is_zero() {
-                let rho = 0.5 * (self.ws.rho[k] + self.ws.rho[k + 1]);
+        if law.is_zero() {
+            v_prev = node::<D>(vel, n - 1);
+        } else {
+            // Each segment's load goes half to either end node: node k gets its weight, then
+            // half of segment k-1's load, then half of segment k's, in that order.
+            let Workspace { e, force, rho, .. } = &mut self.ws;
+            let mut pending = g * self.mass[0];
+            for ((((f_k, m_next), (v, ek)), rho_k), l) in force[..n]
+                .iter_mut()
+                .zip(&self.mass[1..])
+                .zip(vel.chunks_exact(D).zip(e.iter()))
+                .zip(rho.windows(2))
+                .zip(&self.lengths)
+            {
+                let v_next = Vector::<D>::from_column_slice(v);
+                let rho = 0.5 * (rho_k[0] + rho_k[1]);
                 let v_rel = wind - (v_prev + v_next) * 0.5;
-                let f = law.segment(&self.ws.e[k], &v_rel, rho * self.lengths[k]);
-                self.ws.force[k] += f * 0.5;
-                self.ws.force[k + 1] += f * 0.5;
+                // Halving rho l is exact: the same bits as halving the load.
+                let half = law.segment(ek, &v_rel, rho * l * 0.5);
+                *f_k = pending + half;
+                pending = g * *m_next + half;
+                v_prev = v_next;
             }
-            v_prev = v_next;
+            force[n] = pending;
         }
         if p.body_cd_area != 0.0 {
             self.ws.force[n] += body_drag(&(wind - v_prev), self.ws.rho[n], p.body_cd_area);
@@ -503,18 +519,18 @@ impl<const D: usize> Chain<D> {
             self.ws.force[1] += (v_exit - node::<D>(vel, 0)) * flux;
         }
         // Constraint terms c_k = e_k . (a_k - a_(k-1)) of each link, into `tension` for now.
-        let mut v_prev = att.velocity;
-        for k in 0..n {
-            let v = node::<D>(vel, k);
-            let (rate, accel) = if k == 0 {
-                (self.top_rate, self.top_accel)
-            } else {
-                (0.0, 0.0)
-            };
+        let (mut v_prev, mut rate, mut accel) = (att.velocity, self.top_rate, self.top_accel);
+        for ((c, l), v) in self
+            .ws
+            .tension
+            .iter_mut()
+            .zip(&self.lengths)
+            .zip(vel.chunks_exact(D))
+        {
+            let v = Vector::<D>::from_column_slice(v);
             let dv = v - v_prev;
-            self.ws.tension[k] =
-                (rate * rate + self.lengths[k] * accel - dv.norm_squared()) / self.lengths[k];
-            v_prev = v;
+            *c = (rate * rate + l * accel - dv.norm_squared()) / l;
+            (v_prev, rate, accel) = (v, 0.0, 0.0);
         }
         let Workspace {
             e,
