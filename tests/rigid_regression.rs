@@ -161,14 +161,19 @@ fn scenes() -> Vec<(&'static str, u64)> {
 /// explicit, payout and reel-in scenes (no reuse while the winch runs) are bit for bit; and
 /// again when each step's end evaluation (the outputs') began to be counted as integrator
 /// work (issue 13): every output and position bit for bit, evaluation counts one more per
-/// step in the scenes with a still winch.
+/// step in the scenes with a still winch; and again when the articulated-body recursion
+/// began to carry the axial mass as a fraction and to pass the tensions down as a scalar
+/// recurrence (issue 13), which changed these scenes by round-off only: against the numbers
+/// before, node positions at most 2.6e-12 m (8.6e-16 of their coordinates), the top force
+/// and the tensions at most 7.2e-11 N (4.0e-13 relative), the body velocity at most
+/// 2.2e-13 m/s, with the same evaluation counts.
 const RECORDED: &[(&str, u64)] = &[
-    ("spatial isa auto", 0x6a8533b8b8e431d2),
-    ("planar constant explicit", 0x5d87502fe8b5364f),
-    ("spatial implicit loose hanging", 0x5f6ed0b5808ad061),
-    ("payout splits", 0xc98459ff7171e576),
-    ("reel-in merges", 0xd18723c672b40fc4),
-    ("input jump", 0x9c9b759429d33e8b),
+    ("spatial isa auto", 0x1cb9bd827e3b31af),
+    ("planar constant explicit", 0x12de1a6001b0f780),
+    ("spatial implicit loose hanging", 0xab0754f564e1db95),
+    ("payout splits", 0x22a0bff31d53e162),
+    ("reel-in merges", 0x1fe429d3e5d47ab5),
+    ("input jump", 0x2e1534ba77f869aa),
 ];
 
 #[test]

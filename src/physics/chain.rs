@@ -117,6 +117,8 @@ struct Workspace<const D: usize> {
     across_rate: Vec<Vector<D>>,
     /// The same along the child link: the bias part (m/s^2) and the rate (1/kg).
     along_rate: Vec<[f64; 2]>,
+    /// Each node's quantities of the recursion up the chain (see [`Chain::evaluate`]).
+    up: Vec<UpNode>,
     solver: LinkSolver,
     /// The linearization for implicit steps (see [`Chain::linearize`]).
     lin: Linearization<D>,
@@ -134,15 +136,50 @@ impl<const D: usize> Workspace<D> {
             bias: vec![0.0; n],
             across_rate: vec![Vector::zeros(); n],
             along_rate: vec![[0.0; 2]; n],
+            up: vec![UpNode::default(); n],
             solver: LinkSolver::new(n),
             lin: Linearization::new(n),
         }
     }
 }
 
+/// The power of two (2^512) past which the articulated-body recursion divides the fraction
+/// it carries the axial mass in by itself (see [`Chain::evaluate`]): exact, and far from
+/// overflow, as one node multiplies the fraction's parts by at most about 1 + M_chain / m_k.
+const RESCALE: f64 = f64::from_bits((1023 + 512) << 52);
+
+/// Free node k (the lower end of link k, the upper end of link k+1) in the articulated-body
+/// recursion: what one pass of [`Chain::evaluate`] computes for the next.
+#[derive(Clone, Copy, Debug, Default)]
+struct UpNode {
+    /// e_k . e_(k+1).
+    cos: f64,
+    /// The node force along e_(k+1), N.
+    f_along: f64,
+    /// across . f_across / m_k - c_k, m/s^2: the bias tension's own part per unit axial mass.
+    bias_rate: f64,
+    /// A_k / (m_k + A_(k+1)), dimensionless.
+    share: f64,
+    /// 1 / (m_k + A_(k+1)), 1/kg.
+    inv_sum: f64,
+    /// The tension of the link below, T_(k+1) = tension_base + tension_rate T_k: its part in N.
+    tension_base: f64,
+    /// Its rate, dimensionless.
+    tension_rate: f64,
+}
+
+/// The pair divided by [`RESCALE`], out of line: a branch that is almost never taken, where
+/// a select (which the compiler chose for the inline form) would lengthen the recursion's
+/// serial chain.
+#[cold]
+#[inline(never)]
+fn rescaled(num: f64, den: f64) -> (f64, f64) {
+    (num / RESCALE, den / RESCALE)
+}
+
 /// One free node seen from its parent link in the articulated-body recursion: the link's
-/// direction split along and across the child link's direction, the node's force split the
-/// same way, and the node's mass plus the child's articulated axial mass.
+/// direction split along and across the child link's direction, and the node's force split the
+/// same way.
 struct ArticulatedNode<const D: usize> {
     /// e_k . e_(k+1).
     cos: f64,
@@ -152,13 +189,11 @@ struct ArticulatedNode<const D: usize> {
     f_along: f64,
     /// The node force across e_(k+1), N.
     f_across: Vector<D>,
-    /// m_k + A_(k+1), kg.
-    sum: f64,
 }
 
 impl<const D: usize> ArticulatedNode<D> {
     #[inline]
-    fn new(e: &Vector<D>, child: &Vector<D>, f: &Vector<D>, m: f64, child_axial: f64) -> Self {
+    fn new(e: &Vector<D>, child: &Vector<D>, f: &Vector<D>) -> Self {
         let cos = e.dot(child);
         let f_along = f.dot(child);
         ArticulatedNode {
@@ -166,7 +201,6 @@ impl<const D: usize> ArticulatedNode<D> {
             across: e - child * cos,
             f_along,
             f_across: f - child * f_along,
-            sum: m + child_axial,
         }
     }
 }
@@ -500,6 +534,14 @@ impl<const D: usize> Chain<D> {
     /// tension B_i = A_i (e_i . I_i^-1 p_i - c_k). Down from the attachment, each tension is
     /// T_i = B_i - A_i e_i . a_(i-1) and a_i = I_i^-1 (p_i - T_i e_i). I_i^-1 is applied
     /// split along and across e_(i+1): x_across / m_i + e_(i+1) x_along / (m_i + A_(i+1)).
+    ///
+    /// Both passes are serial chains, so each is kept down to the scalars that must be
+    /// serial. Up, A_(i+1) is carried as a fraction whose next numerator and denominator
+    /// take multiply-adds only; its divisions, and everything else per node, hang off that
+    /// chain, and B_i follows in a pass of its own (one multiply-add each). Down,
+    /// e_i . a_(i-1) is the along part of a_(i-1) alone (the rest lies across e_i), affine in
+    /// T_(i-1), so T_i = beta_i + delta_i T_(i-1) is a scalar recurrence and each node's
+    /// acceleration is computed from its tension beside it.
     pub fn evaluate(
         &mut self,
         att: &Attachment<D>,
@@ -540,58 +582,106 @@ impl<const D: usize> Chain<D> {
             bias,
             across_rate,
             along_rate,
+            up,
             ..
         } = &mut self.ws;
         // Articulated-body recursion from the body up (see `Chain::evaluate`'s doc): node i
         // with the chain below it answers a force along e_i as a point of mass
         // axial[i-1] = 1 / (e_i . I_i^-1 e_i), I_i = m_i I + axial[i] e_(i+1) e_(i+1)^T.
         // Each node's acceleration is affine in its link's tension t,
-        // a = acc - across_rate t + e_(k+1) (p - q t) with along_rate = (p, q); the pass keeps
+        // a = acc - across_rate t + e_(k+1) (p - r t) with along_rate = (p, r); the pass keeps
         // those parts so that the pass down the chain is a few multiply-adds per node.
-        for k in (0..n).rev() {
-            let (m, inv_m, f) = (self.mass[k + 1], self.inv_mass[k + 1], force[k + 1]);
-            if k + 1 == n {
-                put(acc, k, &(f * inv_m));
-                across_rate[k] = e[k] * inv_m;
-                along_rate[k] = [0.0, 0.0];
-                axial[k] = m;
-                bias[k] = e[k].dot(&f) - m * tension[k];
-                continue;
-            }
+        let last = n - 1;
+        let (m, inv_m, f) = (self.mass[n], self.inv_mass[n], force[n]);
+        put(acc, last, &(f * inv_m));
+        across_rate[last] = e[last] * inv_m;
+        along_rate[last] = [0.0, 0.0];
+        axial[last] = m;
+        bias[last] = e[last].dot(&f) - m * tension[last];
+        // The axial mass of the node below, A_(k+1) = num / den, carried as a fraction: with
+        // sum = m_k + A_(k+1) = t / den for t = m_k den + num, A_k = 1 / (|across|^2 / m_k
+        // + cos^2 / sum) = t / (|across|^2 t / m_k + cos^2 den), so t and that denominator
+        // are the next fraction and the serial chain holds no division. Both grow along the
+        // chain (den at least by the factor |across|^2 + cos^2 = 1, as t >= m_k den), and
+        // dividing by a power of two past RESCALE keeps them finite without changing a bit
+        // of their ratios.
+        let (mut num, mut den) = (m, 1.0);
+        for (((((up, ek), (f, (m, inv_m))), (c, acc_k)), rate), a) in up[..last]
+            .iter_mut()
+            .zip(e.windows(2))
+            .zip(
+                force[1..n]
+                    .iter()
+                    .zip(self.mass[1..n].iter().zip(&self.inv_mass[1..n])),
+            )
+            .zip(tension[..last].iter().zip(acc.chunks_exact_mut(D)))
+            .zip(across_rate[..last].iter_mut())
+            .zip(axial[..last].iter_mut())
+            .rev()
+        {
             let ArticulatedNode {
                 cos,
                 across,
                 f_along,
                 f_across,
-                sum,
-            } = ArticulatedNode::new(&e[k], &e[k + 1], &f, m, axial[k + 1]);
-            // A_k = 1 / (|across|^2 / m + cos^2 / sum) and B_k = A_k (across . f_across / m
-            // + cos (f_along + B_(k+1)) / sum - c_k), written over one divisor so that the
-            // recursion carries one division per node.
-            let pull = f_along + bias[k + 1];
-            let inv_d = 1.0 / (across.norm_squared() * sum + cos * cos * m);
-            axial[k] = m * sum * inv_d;
-            bias[k] = (sum * across.dot(&f_across) + m * cos * pull - m * sum * tension[k]) * inv_d;
-            // The child's bias tension acts along e_(k+1) only, so it never enters the
-            // across part (no cancellation of the large axial forces there).
-            let inv_sum = 1.0 / sum;
-            put(acc, k, &(f_across * inv_m));
-            across_rate[k] = across * inv_m;
-            along_rate[k] = [pull * inv_sum, cos * inv_sum];
-        }
-        // Down the chain again: each link's tension from its parent's acceleration.
-        let mut a_prev = att.acceleration;
-        for k in 0..n {
-            let t = bias[k] - axial[k] * e[k].dot(&a_prev);
-            let mut a = node::<D>(acc, k) - across_rate[k] * t;
-            if k + 1 < n {
-                let [p, r] = along_rate[k];
-                a += e[k + 1] * (p - r * t);
+            } = ArticulatedNode::new(&ek[0], &ek[1], f);
+            let across_m = across.norm_squared() * inv_m;
+            up.cos = cos;
+            up.f_along = f_along;
+            up.bias_rate = across.dot(&f_across) * inv_m - c;
+            acc_k.copy_from_slice((f_across * *inv_m).as_slice());
+            *rate = across * *inv_m;
+            let t = m * den + num;
+            let den_next = across_m * t + cos * cos * den;
+            let inv_den = 1.0 / den_next;
+            *a = t * inv_den;
+            up.share = den * inv_den;
+            up.inv_sum = den / t;
+            (num, den) = (t, den_next);
+            if den > RESCALE {
+                (num, den) = rescaled(num, den);
             }
-            tension[k] = t;
-            put(acc, k, &a);
-            a_prev = a;
         }
+        // B_k = A_k (across . f_across / m_k - c_k) + cos A_k (f_along + B_(k+1)) / sum. The
+        // child's bias tension acts along e_(k+1) only, so it never enters the across part
+        // (no cancellation of the large axial forces there).
+        let (mut b, mut a_next) = (bias[last], axial[last]);
+        for (((up, bk), a), rate) in up[..last]
+            .iter_mut()
+            .zip(bias[..last].iter_mut())
+            .zip(&axial[..last])
+            .zip(along_rate[..last].iter_mut())
+            .rev()
+        {
+            let pull = up.f_along + b;
+            let [p, r] = [pull * up.inv_sum, up.cos * up.inv_sum];
+            *rate = [p, r];
+            // T_(k+1) = B_(k+1) - A_(k+1) (p - r T_k) (see below), as base and rate.
+            up.tension_base = b - a_next * p;
+            up.tension_rate = a_next * r;
+            b = a * up.bias_rate + up.cos * up.share * pull;
+            *bk = b;
+            a_next = *a;
+        }
+        // Down the chain: link k+1 sees its upper node's acceleration along e_(k+1), which is
+        // p - r T_k (the node's other parts lie across e_(k+1)), so the serial chain is the
+        // scalar tensions alone, one multiply-add per link, and each node's acceleration
+        // hangs off it.
+        let mut t = bias[0] - axial[0] * e[0].dot(&att.acceleration);
+        for (((a, tk), rate), (ek, ([p, r], up))) in acc
+            .chunks_exact_mut(D)
+            .zip(tension[..last].iter_mut())
+            .zip(&across_rate[..last])
+            .zip(e[1..].iter().zip(along_rate.iter().zip(&up[..last])))
+        {
+            *tk = t;
+            let v = Vector::<D>::from_column_slice(a) - rate * t + ek * (p - r * t);
+            a.copy_from_slice(v.as_slice());
+            t = up.tension_base + up.tension_rate * t;
+        }
+        tension[last] = t;
+        let a = node::<D>(acc, last) - across_rate[last] * t;
+        put(acc, last, &a);
     }
 
     /// Captures the linearized dynamics at the state of the last [`Chain::evaluate`] (called
