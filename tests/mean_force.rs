@@ -134,20 +134,23 @@ fn issue_10_mean_force_is_the_average_of_the_force_over_the_step() {
     }
 }
 
-/// The quasi-static level's mean is the trapezoidal rule on the steady shapes' top forces at
-/// the step's two ends: the force at the start of each step and at its end (where the step's
-/// motion took the airship: no inputs set again), read as outputs.
+/// The quasi-static level's mean is the trapezoidal rule on the steady shapes' top forces
+/// where the last step ended and where this one ends (both read as outputs right after their
+/// steps, where the step's motion took the airship), whatever the master sets in between.
+/// The outputs solve the shape again from the step's body altitude: at tolerance 1e-10 the
+/// two solves agree far inside the 1e-9 allowed (at the default 1e-6 they differ by 3e-9).
 #[test]
 fn issue_10_quasi_static_mean_force_is_the_trapezoid_of_its_end_forces() {
     let p = Parameters {
         level: TetherLevel::QuasiStatic,
+        tolerance: 1e-10,
         ..Parameters::default()
     };
     let mut sim = Simulation::new(p, hover(0.0), 0.0).unwrap();
     let h = 1.0;
+    let mut start = sim.outputs().top_force;
     for k in 0..5 {
         sim.set_inputs(hover(k as f64 * h));
-        let start = sim.outputs().top_force;
         sim.step(h).unwrap();
         let o = sim.outputs();
         let expected = (start + o.top_force) / 2.0;
@@ -156,6 +159,9 @@ fn issue_10_quasi_static_mean_force_is_the_trapezoid_of_its_end_forces() {
             "step {k}: {:?} against {expected:?}",
             o.top_mean_force
         );
+        // The force changes over a step: the mean is neither end.
+        assert!((o.top_mean_force - o.top_force).norm() > 1e-6 * o.top_tension);
+        start = o.top_force;
     }
 }
 

@@ -46,10 +46,16 @@ pub struct QuasiStatic {
     /// the outputs are a function of the state and the inputs alone (reading them at trial
     /// inputs leaves no trace).
     z_body: Option<f64>,
-    /// Mean top force over the last step, N: the mean of the steady shapes' top forces at its
-    /// two ends (the trapezoidal rule; the level has no dynamics of its own to integrate);
-    /// before the first step, the force at initialization.
+    /// Mean top force over the last step, N: the trapezoidal rule on the top forces of the
+    /// shapes solved where the step before it ended (or at initialization) and where it
+    /// ended. The start is where the last step's motion ended, which the master's inputs
+    /// continue (their jump at a communication point, a change of the extrapolation's size,
+    /// is left out), so the mean costs no solve; the level has no dynamics of its own to
+    /// integrate. Before the first step, the force at initialization.
     mean_force: Vector3<f64>,
+    /// The top force of the shape solved at the end of the last step (or at initialization),
+    /// N: the next step's start for the mean.
+    end_force: Vector3<f64>,
 }
 
 /// The steady shape in 3-D terms, whatever the dimension of the model.
@@ -84,6 +90,7 @@ impl QuasiStatic {
             tolerance: params.tolerance,
             z_body: None,
             mean_force: Vector3::zeros(),
+            end_force: Vector3::zeros(),
         }
     }
 
@@ -167,6 +174,7 @@ pub fn build(params: &Parameters, inputs: &Inputs) -> Result<Box<dyn TetherModel
         .map_err(ModelError::Initialization)?;
     q.z_body = Some(shape.body.z - inputs.position.z);
     q.mean_force = shape.top_force;
+    q.end_force = shape.top_force;
     q.points = shape.points;
     Ok(Box::new(q))
 }
@@ -181,11 +189,16 @@ pub fn decode(params: &Parameters, r: &mut ByteReader) -> Result<Box<dyn TetherM
     q.solves = r.u64()?;
     let z = r.f64()?;
     q.z_body = z.is_finite().then_some(z);
-    for x in q.mean_force.iter_mut() {
+    for x in q.mean_force.iter_mut().chain(q.end_force.iter_mut()) {
         *x = r.f64()?;
     }
-    if !q.mean_force.iter().all(|x| x.is_finite()) {
-        return Err("the mean top force must be finite".into());
+    if !q
+        .mean_force
+        .iter()
+        .chain(q.end_force.iter())
+        .all(|x| x.is_finite())
+    {
+        return Err("the mean and end top forces must be finite".into());
     }
     Ok(Box::new(q))
 }
@@ -279,12 +292,11 @@ impl TetherModel for QuasiStatic {
         // the step fails, state kept), and its body altitude starts the next solves.
         let motion = Motion::<3>::new(inputs, rates);
         let at_end = motion.inputs(h, inputs.winch_rate);
-        let fail = |reason| ModelError::StepFailed { time: t, reason };
-        // The start's shape for the mean force (the outputs there solved it too, but the
-        // master may have read them at other inputs since).
-        let start = self.shape(inputs, self.length).map_err(fail)?.top_force;
-        let shape = self.shape(&at_end, length).map_err(fail)?;
-        self.mean_force = (start + shape.top_force) / 2.0;
+        let shape = self
+            .shape(&at_end, length)
+            .map_err(|reason| ModelError::StepFailed { time: t, reason })?;
+        self.mean_force = (self.end_force + shape.top_force) / 2.0;
+        self.end_force = shape.top_force;
         self.length = length;
         self.z_body = Some(shape.body.z - at_end.position.z);
         self.points = shape.points;
@@ -343,6 +355,7 @@ impl TetherModel for QuasiStatic {
         w.u64(self.solves);
         w.f64(self.z_body.unwrap_or(f64::NAN));
         self.mean_force.iter().for_each(|&x| w.f64(x));
+        self.end_force.iter().for_each(|&x| w.f64(x));
     }
 
     fn clone_box(&self) -> Box<dyn TetherModel> {
