@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{d9dedeb1-2390-d775-702d-35f6417dc862}" description="Finite-segment tether with an end body (rigid links, elastic tension-only segments or the quasi-static continuous shape; lumped masses, gravity and air drag), attached to a moving airship" author="The Tether developers" version="0.1.0" copyright="Copyright (c) 2026 The Tether developers" license="MIT" generationTool="tether 0.1.0 (src/model_description.rs)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Tether" guid="{86f4cd3f-5b52-c331-c6e4-3abdf705e972}" description="Finite-segment tether with an end body (rigid links, elastic tension-only segments or the quasi-static continuous shape; lumped masses, gravity and air drag), attached to a moving airship" author="The Tether developers" version="0.1.0" copyright="Copyright (c) 2026 The Tether developers" license="MIT" generationTool="tether 0.1.0 (src/model_description.rs)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="tether" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -297,13 +297,13 @@
     <ScalarVariable name="tether.shape[10].z" valueReference="84" description="tether point at s / L = 1.0 of the deployed length (the body), z" causality="local" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="top.mean_fx" valueReference="85" description="mean over the last communication step of the force of the tether on the airship (its impulse over the step / the step; before the first step, the force at initialization), x" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="top.mean_fx" valueReference="85" description="mean over the last communication step of the force of the tether on the airship (its impulse over the step / the step; before the first step, the force at initialization), x" causality="output" variability="discrete" initial="calculated">
       <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
-    <ScalarVariable name="top.mean_fy" valueReference="86" description="mean over the last communication step of the force of the tether on the airship (its impulse over the step / the step; before the first step, the force at initialization), y" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="top.mean_fy" valueReference="86" description="mean over the last communication step of the force of the tether on the airship (its impulse over the step / the step; before the first step, the force at initialization), y" causality="output" variability="discrete" initial="calculated">
       <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
-    <ScalarVariable name="top.mean_fz" valueReference="87" description="mean over the last communication step of the force of the tether on the airship (its impulse over the step / the step; before the first step, the force at initialization), z" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="top.mean_fz" valueReference="87" description="mean over the last communication step of the force of the tether on the airship (its impulse over the step / the step; before the first step, the force at initialization), z" causality="output" variability="discrete" initial="calculated">
       <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
   </ModelVariables>

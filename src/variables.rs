@@ -317,6 +317,8 @@ pub fn output_rate_value(r: &OutputRates, v: Vr) -> Option<f64> {
         Vr::TetherLength => r.length,
         Vr::TetherMinTension => r.min_tension,
         Vr::TetherMaxTension => r.max_tension,
+        // The mean over the last step stays as it is until the next step ends.
+        Vr::TopMeanFx | Vr::TopMeanFy | Vr::TopMeanFz => 0.0,
         _ => return None,
     })
 }
@@ -1043,28 +1045,19 @@ pub const VARIABLES: &[Variable] = &[
         "tether.shape[10].z",
         "tether point at s / L = 1.0 of the deployed length (the body), z",
     ),
-    output(
-        Vr::TopMeanFx,
-        "top.mean_fx",
-        "N",
-        MEAN_FORCE_X,
-        MEAN_FORCE_DEPENDENCIES,
-    ),
-    output(
-        Vr::TopMeanFy,
-        "top.mean_fy",
-        "N",
-        MEAN_FORCE_Y,
-        MEAN_FORCE_DEPENDENCIES,
-    ),
-    output(
-        Vr::TopMeanFz,
-        "top.mean_fz",
-        "N",
-        MEAN_FORCE_Z,
-        MEAN_FORCE_DEPENDENCIES,
-    ),
+    mean_force(Vr::TopMeanFx, "top.mean_fx", MEAN_FORCE_X),
+    mean_force(Vr::TopMeanFy, "top.mean_fy", MEAN_FORCE_Y),
+    mean_force(Vr::TopMeanFz, "top.mean_fz", MEAN_FORCE_Z),
 ];
+
+/// A component of the mean top force over the last step: a discrete Real output (it changes
+/// only when a step ends, so its time derivative between communication points is 0).
+const fn mean_force(vr: Vr, name: &'static str, description: &'static str) -> Variable {
+    Variable {
+        variability: V::Discrete,
+        ..output(vr, name, "N", description, MEAN_FORCE_DEPENDENCIES)
+    }
+}
 
 /// What the mean top force over a step means (one sentence per component).
 macro_rules! mean_force_description {
@@ -1145,6 +1138,20 @@ pub fn display_unit(vr: Vr) -> Option<&'static str> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// fmi2GetRealOutputDerivatives answers for every Real output (it relies on this).
+    #[test]
+    fn every_real_output_has_a_rate() {
+        for v in VARIABLES {
+            if v.causality == C::Output && v.ty == Type::Real {
+                assert!(
+                    output_rate_value(&OutputRates::default(), v.vr).is_some(),
+                    "{}",
+                    v.name
+                );
+            }
+        }
+    }
 
     #[test]
     fn display_units_are_declared_for_their_unit() {

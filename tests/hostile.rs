@@ -660,6 +660,28 @@ fn output_derivatives_in_initialization_mode() {
     );
 }
 
+/// Every Real output answers fmi2GetRealOutputDerivatives after a step (the mean top force,
+/// a discrete output, with 0: it changes only when a step ends).
+#[test]
+fn output_derivatives_of_every_real_output() {
+    use tether::variables::{Causality, Type, VARIABLES};
+    let log = Log::default();
+    let fmu = at_stage(&log, Stage::StepComplete);
+    for v in VARIABLES {
+        if v.causality != Causality::Output || v.ty != Type::Real {
+            continue;
+        }
+        let mut x = f64::NAN;
+        // SAFETY: live instance, one-element arrays.
+        let s = unsafe { fmi2GetRealOutputDerivatives(fmu.c, &vr(v.vr), 1, &1, &mut x) };
+        assert_eq!(s, FMI2_OK, "{}; log:\n{}", v.name, log.dump());
+        assert!(x.is_finite(), "{}: {x}", v.name);
+        if v.name.starts_with("top.mean_") {
+            assert_eq!(x, 0.0, "{}", v.name);
+        }
+    }
+}
+
 #[test]
 fn do_step_and_set_after_terminate() {
     let log = Log::default();
