@@ -31,6 +31,15 @@ fn main() {
         *v += 0.1 * ((k as f64) * 0.7).sin();
     }
     let mut acc = vec![0.0; 3 * n];
+    let mut evaluate = |acc: &mut [f64]| {
+        chain.evaluate(
+            &att,
+            &wind,
+            std::hint::black_box(&pos),
+            std::hint::black_box(&vel),
+            acc,
+        )
+    };
     let mut s = 0.0;
     if std::env::var("TIME").is_ok() {
         let batch = (200_000 / n).max(1);
@@ -38,13 +47,7 @@ fn main() {
         for _ in 0..reps {
             let t0 = std::time::Instant::now();
             for _ in 0..batch {
-                chain.evaluate(
-                    &att,
-                    &wind,
-                    std::hint::black_box(&pos),
-                    std::hint::black_box(&vel),
-                    &mut acc,
-                );
+                evaluate(&mut acc);
             }
             best = best.min(t0.elapsed().as_secs_f64() / (batch * n) as f64);
         }
@@ -52,13 +55,7 @@ fn main() {
         return;
     }
     for _ in 0..reps {
-        chain.evaluate(
-            &att,
-            &wind,
-            std::hint::black_box(&pos),
-            std::hint::black_box(&vel),
-            &mut acc,
-        );
+        evaluate(&mut acc);
         s += acc[3 * n - 1];
     }
     println!("{s:e} {:e}", chain.tensions()[0]);

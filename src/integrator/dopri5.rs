@@ -10,7 +10,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::{
-    DEFAULT_BUDGET, IntegrationError, Memory, Method, Quadrand, Stats, System, add_scaled, drive,
+    DEFAULT_BUDGET, IntegrationError, Memory, Method, Quadrand, Stats, System, axpy, drive,
 };
 
 // Dormand-Prince 5(4) coefficients (Hairer, Norsett & Wanner, Solving ODEs I, table 5.2).
@@ -225,7 +225,7 @@ impl<S: System> Method<S> for Dopri5 {
     fn step_integral(&self, h: f64) -> Quadrand {
         let mut sum = [0.0; 3];
         for (g, b) in self.g.iter().zip(&A[6]) {
-            add_scaled(&mut sum, h * b, g);
+            axpy(h * b, g, &mut sum);
         }
         sum
     }

@@ -54,10 +54,10 @@ pub trait System {
 /// The integrand of [`System::quadrand`] (three components: the top force, N).
 pub type Quadrand = [f64; 3];
 
-/// a += w x, component by component.
-fn add_scaled(a: &mut Quadrand, w: f64, x: &Quadrand) {
-    for (ak, xk) in a.iter_mut().zip(x) {
-        *ak += w * xk;
+/// y += a x, component by component (the stage sums of both methods, and their quadrature).
+fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
+    for (yk, xk) in y.iter_mut().zip(x) {
+        *yk += a * xk;
     }
 }
 
@@ -344,7 +344,7 @@ pub fn drive<S: System, M: Method<S>>(
             *yi += (t1 - t0) * ki;
         }
         let g = *m.slope_quadrand();
-        add_scaled(m.memory().integral, t1 - t0, &g);
+        axpy(t1 - t0, &g, m.memory().integral);
         sys.project(t1, y);
         return Ok(());
     }
@@ -382,7 +382,7 @@ pub fn drive<S: System, M: Method<S>>(
             let step = m.step_integral(h_try);
             {
                 let mem = m.memory();
-                add_scaled(mem.integral, 1.0, &step);
+                axpy(1.0, &step, mem.integral);
                 mem.stats.accepted += 1;
                 h = accepted(h, h_try, err, mem.last_error, exponent, rejected_last);
             }

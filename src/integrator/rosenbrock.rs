@@ -25,8 +25,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::{
-    DEFAULT_BUDGET, IntegrationError, Linearized, Memory, Method, Quadrand, Stats, add_scaled,
-    drive,
+    DEFAULT_BUDGET, IntegrationError, Linearized, Memory, Method, Quadrand, Stats, axpy, drive,
 };
 
 /// Most stages of a scheme here.
@@ -172,13 +171,6 @@ impl Tableau {
             t.gamma_sum[i] = g[i][..=i].iter().sum();
         }
         t
-    }
-}
-
-/// y += a x, component by component.
-fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
-    for (yk, xk) in y.iter_mut().zip(x) {
-        *yk += a * xk;
     }
 }
 
@@ -408,11 +400,11 @@ impl<S: Linearized> Method<S> for Rosenbrock {
         let mut sum = [0.0; 3];
         for i in 0..self.tab.stages {
             let mut ui = [0.0; 3];
-            add_scaled(&mut ui, gamma * h, &self.g[i]);
+            axpy(gamma * h, &self.g[i], &mut ui);
             for j in 0..i {
-                add_scaled(&mut ui, gamma * self.tab.c[i][j], &u[j]);
+                axpy(gamma * self.tab.c[i][j], &u[j], &mut ui);
             }
-            add_scaled(&mut sum, self.tab.m[i], &ui);
+            axpy(self.tab.m[i], &ui, &mut sum);
             u[i] = ui;
         }
         sum
