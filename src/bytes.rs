@@ -37,6 +37,21 @@ impl ByteWriter {
             out.copy_from_slice(&x.to_bits().to_le_bytes());
         }
     }
+    /// Writes `per` f64s for each of `items` bit-exactly without lengths, as one block (as
+    /// [`ByteWriter::f64_block`], for numbers that are not contiguous in memory): `put`
+    /// fills an item's numbers (`per` is at most 32).
+    pub fn f64_records<T>(&mut self, items: &[T], per: usize, mut put: impl FnMut(&T, &mut [f64])) {
+        let start = self.bytes.len();
+        self.bytes.resize(start + 8 * per * items.len(), 0);
+        let mut record = [0.0; 32];
+        let record = &mut record[..per];
+        for (out, item) in self.bytes[start..].chunks_exact_mut(8 * per).zip(items) {
+            put(item, record);
+            for (o, x) in out.chunks_exact_mut(8).zip(record.iter()) {
+                o.copy_from_slice(&x.to_bits().to_le_bytes());
+            }
+        }
+    }
     /// Writes an optional f64.
     pub fn opt_f64(&mut self, x: Option<f64>) {
         self.bool(x.is_some());

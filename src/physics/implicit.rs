@@ -198,9 +198,10 @@ impl<const D: usize> Linearization<D> {
         if !self.captured {
             return;
         }
-        // One block per link (its 3 D + 2 D^2 numbers, at most 27).
-        let mut block = [0.0; 27];
-        for link in &self.links {
+        // Each link's 3 D + 2 D^2 numbers, then the masses and the damping blocks, each
+        // kind written as one block (an FMU step saves its state: a block per link cost as
+        // much as the rest of the state).
+        w.f64_records(&self.links, 3 * D + 2 * D * D, |link, out| {
             let parts: [&[f64]; 5] = [
                 link.d.as_slice(),
                 link.w.as_slice(),
@@ -210,17 +211,14 @@ impl<const D: usize> Linearization<D> {
             ];
             let mut k = 0;
             for part in parts {
-                for &x in part {
-                    block[k] = x;
-                    k += 1;
-                }
+                out[k..k + part.len()].copy_from_slice(part);
+                k += part.len();
             }
-            w.f64_block(&block[..k]);
-        }
+        });
         w.f64_block(&self.mass);
-        for m in &self.damping {
-            w.f64_block(m.as_slice());
-        }
+        w.f64_records(&self.damping, D * D, |m, out| {
+            out.copy_from_slice(m.as_slice())
+        });
         w.opt_f64(self.factored.then_some(self.beta));
     }
 
