@@ -61,6 +61,85 @@ fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
     }
 }
 
+/// The first term of a [`lincomb`]: per component k, a vector's x_k, a scaled one's a x_k,
+/// or 0.
+trait Leading {
+    fn at(&self, k: usize) -> f64;
+}
+
+/// x_k.
+struct Copied<'a>(&'a [f64]);
+/// a x_k.
+struct Scaled<'a>(f64, &'a [f64]);
+/// 0.
+struct Zero;
+
+impl Leading for Copied<'_> {
+    #[inline(always)]
+    fn at(&self, k: usize) -> f64 {
+        self.0[k]
+    }
+}
+impl Leading for Scaled<'_> {
+    #[inline(always)]
+    fn at(&self, k: usize) -> f64 {
+        self.0 * self.1[k]
+    }
+}
+impl Leading for Zero {
+    #[inline(always)]
+    fn at(&self, _k: usize) -> f64 {
+        0.0
+    }
+}
+
+/// out_k = first_k + a_0 x_0k + a_1 x_1k + ..., summed left to right: the bits of writing
+/// `first` and then one [`axpy`] pass per term, in one pass over the components for up to
+/// four terms (the Rosenbrock stages' sums; the accumulator stays in a register).
+fn lincomb<F: Leading>(out: &mut [f64], first: F, terms: &[(f64, &[f64])]) {
+    let n = out.len();
+    let term = |j: usize| (terms[j].0, &terms[j].1[..n]);
+    match terms.len() {
+        0 => {
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = first.at(k);
+            }
+        }
+        1 => {
+            let (a0, x0) = term(0);
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = first.at(k) + a0 * x0[k];
+            }
+        }
+        2 => {
+            let ((a0, x0), (a1, x1)) = (term(0), term(1));
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = first.at(k) + a0 * x0[k] + a1 * x1[k];
+            }
+        }
+        3 => {
+            let ((a0, x0), (a1, x1), (a2, x2)) = (term(0), term(1), term(2));
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = first.at(k) + a0 * x0[k] + a1 * x1[k] + a2 * x2[k];
+            }
+        }
+        4 => {
+            let ((a0, x0), (a1, x1), (a2, x2), (a3, x3)) = (term(0), term(1), term(2), term(3));
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = first.at(k) + a0 * x0[k] + a1 * x1[k] + a2 * x2[k] + a3 * x3[k];
+            }
+        }
+        _ => {
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = first.at(k);
+            }
+            for (a, x) in terms {
+                axpy(*a, x, out);
+            }
+        }
+    }
+}
+
 /// What the linear algebra of one implicit trial step (linearization, factorization and the
 /// stage solves) costs in right-hand-side evaluations. Measured on the paper's hover at 2000
 /// segments and 0.1 s steps: 13.4 ms of CPU per simulated second for 40 evaluations in 10

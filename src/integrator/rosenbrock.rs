@@ -25,7 +25,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::{
-    DEFAULT_BUDGET, IntegrationError, Linearized, Memory, Method, Quadrand, Stats, axpy, drive,
+    Copied, DEFAULT_BUDGET, IntegrationError, Linearized, Memory, Method, Quadrand, Scaled, Stats,
+    Zero, axpy, drive, lincomb,
 };
 
 /// Most stages of a scheme here.
@@ -326,15 +327,15 @@ impl Rosenbrock {
                 return f64::INFINITY;
             }
         }
-        // Each combination is a sequence of whole-vector passes, in the same order of
-        // operations per component as a loop over the stages inside a loop over components
-        // (so the same bits), without bounds checks in the inner loops.
+        // Each combination is one pass over the components, summing the stages in order
+        // (see `lincomb`), without bounds checks in the inner loops.
         for i in 0..self.tab.stages {
             if i > 0 {
-                self.stage.copy_from_slice(y);
-                for j in 0..i {
-                    axpy(self.tab.at[i][j], &self.u[j], &mut self.stage);
+                let mut terms: [(f64, &[f64]); S] = [(0.0, &[]); S];
+                for (j, term) in terms.iter_mut().enumerate().take(i) {
+                    *term = (self.tab.at[i][j], &self.u[j]);
                 }
+                lincomb(&mut self.stage, Copied(y), &terms[..i]);
                 sys.rhs(t + self.tab.alpha[i] * h, &self.stage, &mut self.f);
                 self.g[i] = sys.quadrand();
                 self.stats.evaluations += 1;
@@ -342,12 +343,11 @@ impl Rosenbrock {
             let (done, rest) = self.u.split_at_mut(i);
             let ui = &mut rest[0];
             let f = if i == 0 { &self.f0 } else { &self.f };
-            for (u, fk) in ui.iter_mut().zip(f.iter()) {
-                *u = gamma * h * fk;
+            let mut terms: [(f64, &[f64]); S] = [(0.0, &[]); S];
+            for (j, term) in terms.iter_mut().enumerate().take(i) {
+                *term = (gamma * self.tab.c[i][j], &done[j]);
             }
-            for j in 0..i {
-                axpy(gamma * self.tab.c[i][j], &done[j], ui);
-            }
+            lincomb(ui, Scaled(gamma * h, f), &terms[..i]);
             if self.has_ft {
                 // Non-autonomous: the stage carries gamma_i h f_t (Hairer & Wanner IV.7.25),
                 // scaled by gamma h like the rest of the right-hand side.
@@ -360,12 +360,16 @@ impl Rosenbrock {
         }
         sys.scale(&mut self.scale);
         // The solution into `stage`, the error estimate into `f` (free now).
-        self.stage.copy_from_slice(y);
-        self.f.iter_mut().for_each(|e| *e = 0.0);
-        for j in 0..self.tab.stages {
-            axpy(self.tab.m[j], &self.u[j], &mut self.stage);
-            axpy(self.tab.e[j], &self.u[j], &mut self.f);
+        let stages = self.tab.stages;
+        let mut terms: [(f64, &[f64]); S] = [(0.0, &[]); S];
+        for (j, term) in terms.iter_mut().enumerate().take(stages) {
+            *term = (self.tab.m[j], &self.u[j]);
         }
+        lincomb(&mut self.stage, Copied(y), &terms[..stages]);
+        for (j, term) in terms.iter_mut().enumerate().take(stages) {
+            *term = (self.tab.e[j], &self.u[j]);
+        }
+        lincomb(&mut self.f, Zero, &terms[..stages]);
         let mut worst: f64 = 0.0;
         let mut finite = true;
         for ((next, err), scale) in self.stage.iter().zip(&self.f).zip(&self.scale) {
