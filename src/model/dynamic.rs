@@ -136,6 +136,11 @@ pub trait NodeModel<const D: usize>: Clone + std::fmt::Debug + Send + 'static {
     /// Bound on the highest transverse angular frequency at the last evaluation, rad/s (see
     /// [`crate::physics::chain::transverse_frequency`]).
     fn transverse_frequency(&self) -> f64;
+    /// [`NodeModel::max_step`] and [`NodeModel::transverse_frequency`] together (s, rad/s),
+    /// for a level that can share the pass over the chain.
+    fn step_bounds(&self) -> (f64, f64) {
+        (self.max_step(), self.transverse_frequency())
+    }
     /// Moves the state onto the level's constraints (a rigid chain's lengths); returns the
     /// relative error found before (0 for a level without constraints).
     fn project(&mut self, att: &Attachment<D>, pos: &mut [f64], vel: &mut [f64]) -> f64;
@@ -990,12 +995,13 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                     self.end_slope.resize(self.y.len(), 0.0);
                     sys.rhs(reached, &self.y, &mut self.end_slope);
                     self.stepper.count_evaluation();
+                    let (max_step, omega) = sys.chain.step_bounds();
                     self.end = EndPoint {
                         held: false,
                         att: att_end,
                         wind: motion.wind(reached),
-                        max_step: sys.max_step(),
-                        omega: sys.chain.transverse_frequency(),
+                        max_step,
+                        omega,
                         quadrand: sys.quadrand(),
                         outputs: Outputs::default(),
                         has_outputs: false,

@@ -130,6 +130,10 @@ impl<const D: usize> NodeModel<D> for Chain<D> {
     fn transverse_frequency(&self) -> f64 {
         self.max_frequency()
     }
+    fn step_bounds(&self) -> (f64, f64) {
+        let omega = self.max_frequency();
+        (STABLE_OMEGA_H / omega, omega)
+    }
     fn project(&mut self, att: &Attachment<D>, pos: &mut [f64], vel: &mut [f64]) -> f64 {
         Chain::project(self, att, pos, vel)
     }

@@ -224,14 +224,22 @@ pub fn lumped_mass(props: &ChainProperties, lengths: &[f64], i: usize) -> f64 {
 /// omega^2 <= max_i 2 (|T_i| / l_i + |T_(i+1)| / l_(i+1)) / m_i, from the segment tensions
 /// (N), lengths (m) and node masses m_0..m_n (kg). Exact for a uniform chain (4 T / (m l)).
 pub fn transverse_frequency(tensions: &[f64], lengths: &[f64], masses: &[f64]) -> f64 {
-    let n = tensions.len();
-    let mut worst: f64 = 0.0;
-    for i in 1..=n {
-        let mut k = tensions[i - 1].abs() / lengths[i - 1];
+    let n = tensions.len().min(lengths.len());
+    let stiffness = |i: usize| {
         if i < n {
-            k += tensions[i].abs() / lengths[i];
+            tensions[i].abs() / lengths[i]
+        } else {
+            0.0
         }
-        worst = worst.max(2.0 * k / masses[i]);
+    };
+    // Each segment's stiffness is divided out once (it serves both its nodes); adding the
+    // 0 past the last segment leaves the sum's bits as they were.
+    let mut worst: f64 = 0.0;
+    let mut above = stiffness(0);
+    for (i, &m) in masses.iter().enumerate().take(n + 1).skip(1) {
+        let below = stiffness(i);
+        worst = worst.max(2.0 * (above + below) / m);
+        above = below;
     }
     worst.sqrt()
 }
