@@ -215,10 +215,11 @@ fn max_difference(a: &[nalgebra::Vector3<f64>], b: &[nalgebra::Vector3<f64>]) ->
 /// Against the explicit integrator at tolerance 1e-10 (which resolves every mode), the
 /// Rosenbrock-W integrator at the default tolerance 1e-6 follows the body to 1e-4 m over 60 s,
 /// with one internal step per 0.1 s communication step whatever the segment count: exactly
-/// 5 evaluations each (one at the start, three stages, and one at the end, which the outputs
-/// use; at this tolerance the master's inputs do not continue the motion closely enough for
-/// it to start the next step), none rejected, and one linearization per 20 steps. The explicit
-/// integrator needs a step below 0.9 / omega_max, i.e. evaluations in proportion to n.
+/// 4 evaluations each (three stages, and one at the end, which the outputs use and the next
+/// step starts from: the master's inputs continue the motion to 2e-9 m/s, within a thousandth
+/// of the velocity tolerance), plus one at the start of each of the steps that linearize
+/// afresh (one in 20), none rejected. The explicit integrator needs a step below
+/// 0.9 / omega_max, i.e. evaluations in proportion to n.
 #[test]
 fn implicit_hover_matches_explicit_reference_at_n_independent_cost() {
     let mut explicit_work = Vec::new();
@@ -233,9 +234,9 @@ fn implicit_hover_matches_explicit_reference_at_n_independent_cost() {
         assert!(err < 1e-4, "n {n}: {err:e}");
         assert_eq!(implicit.rejected, 0);
         assert_eq!(implicit.accepted, 600);
-        assert_eq!(implicit.evaluations, 5 * 600);
         // One linearization serves MAX_JACOBIAN_AGE = 20 steps (issue 13).
         assert_eq!(implicit.linearizations, 600 / MAX_JACOBIAN_AGE);
+        assert_eq!(implicit.evaluations, 4 * 600 + implicit.linearizations);
     }
     // 4x the segments: about 4x the explicit work (its step bound scales as 1/n).
     assert!(explicit_work[1] > 3 * explicit_work[0], "{explicit_work:?}");

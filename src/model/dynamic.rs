@@ -919,16 +919,19 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                 let m = D * self.chain.links();
                 translate(&mut self.y[..m], &(att.position - self.anchor.position));
                 self.anchor = Anchor::at(&att, self.anchor.span, rate);
-                // The end evaluation serves as this step's first when the attachment's
-                // velocity, acceleration (over the step) and the wind continue it to 1e-5 of
-                // the velocity tolerance. The slope's error is then that small; it recurs in
-                // the same sense step after step (a master's path against the FMU's
-                // extrapolation), so it is held well below the integrators' own error: at
-                // 1e-3 of the tolerance the paper's hover at 1e-6 (jerk and snap given; 2e-9
-                // m/s and 1e-8 m/s^2 off) ended 2.6e-6 m away, 17 % of its error. The
-                // translation changes the slope only through the density at the shifted
-                // altitudes, a few parts in 1e11 per millimetre.
-                let allowed = 1e-5 * tol * scale;
+                // The end evaluation serves as this step's first when the attachment's velocity,
+                // acceleration (over the step) and the wind continue it to a thousandth of the
+                // velocity tolerance, as for the projection above. The slope's error then changes
+                // the step's end velocities by about as much: a thousandth of the local error the
+                // tolerance allows. It recurs in the same sense step after step (a master's path
+                // against the FMU's extrapolation), so it adds up over a long run: the paper's
+                // hover at 1e-6 (jerk and snap given; 2e-9 m/s and 1e-8 m/s^2 off) ends 600 s at
+                // 1.79e-5 m from its converged solution against 1.53e-5 m with a fresh evaluation
+                // every step (whose cost, one evaluation in five, this saves; at 1e-5 of the
+                // tolerance, the rule before, that scene always evaluated afresh). The translation
+                // changes the slope only through the density at the shifted altitudes, a few parts
+                // in 1e11 per millimetre.
+                let allowed = 1e-3 * tol * scale;
                 let wind = motion.wind(0.0);
                 let e = &self.end;
                 offered = offered
