@@ -318,13 +318,6 @@ impl Simulation {
         (self.winch.remesh_events, self.winch.remesh_jump)
     }
 
-    /// How well the last communication step resolved the top force: error estimates in
-    /// tolerance units (see [`crate::model::force_audit`]; a step warns from
-    /// [`crate::model::force_audit::WARN_AT`]).
-    pub fn force_resolution(&self) -> crate::model::force_audit::ForceResolution {
-        self.model.force_resolution()
-    }
-
     /// Work done by the integrator so far, failed steps included.
     pub fn stats(&self) -> Stats {
         let s = self.model.stats();

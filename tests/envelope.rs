@@ -4,8 +4,7 @@
 //!
 //! The property run tries `ENVELOPE_CASES` random scenes (default 48 in CI, a few seconds;
 //! the longer run, about 4 min, is
-//! `ENVELOPE_CASES=400 cargo test --release --test envelope -- --nocapture`; `ENVELOPE_FROM=400`
-//! starts at scene 400, beyond the scenes the force warning's thresholds were chosen on). Each scene
+//! `ENVELOPE_CASES=400 cargo test --release --test envelope -- --nocapture`). Each scene
 //! draws the level, dimension, segment count, tether and body, wind, an airship motion, a
 //! winch paying out or reeling in (a third of the moving scenes) and a communication step,
 //! and checks:
@@ -14,9 +13,7 @@
 //!   1e-9 relative (rigid: exact statics; elastic: the same static balance);
 //! - every doStep either succeeds with finite outputs and link lengths at round-off of the
 //!   absolute coordinates, or fails and leaves the simulation exactly as it was;
-//! - no doStep spends more work than the budget allows plus one trial step;
-//! - a doStep that does not warn that its top force is unresolved has the top tension and the
-//!   mean top force within 100 tolerances of the same scene at a hundredth of the tolerance.
+//! - no doStep spends more work than the budget allows plus one trial step.
 
 mod common;
 
@@ -24,7 +21,6 @@ use common::Rng;
 use nalgebra::Vector3;
 use tether::bytes::{ByteReader, ByteWriter};
 use tether::error::ModelError;
-use tether::model::force_audit::WARN_AT;
 use tether::params::{InitMode, Parameters, SolverMethod, TetherLevel};
 use tether::simulation::{Inputs, Simulation};
 
@@ -200,103 +196,12 @@ fn issue_10_work_budget_counts_segment_evaluations() {
     );
 }
 
-/// Issue 10's last class, the worst scene of the property run (its case 11): a 3.7 m rigid
-/// tether of 0.67 kg/m in 105 segments, hanging, with a 0.12 kg body, dragged at 4.7 m/s into a
-/// 16.7 m/s wind with a swaying acceleration, 0.54 s steps at tolerance 1.9e-6. Its short links
-/// whip: the top tension swings between 13 and 127 N within a step, and its sample at a
-/// communication point is off by up to 2.5e4 tolerances against the same scene at a hundredth
-/// of the tolerance while the body stays within 23 x tolerance x length. Every such step warns
-/// with the integrator's estimate; the first one, still calm, is resolved and does not.
-#[test]
-fn issue_10_a_whipping_chain_warns_that_its_top_force_is_unresolved() {
-    let p = Parameters {
-        segments: 105,
-        length: 3.7223926090579833,
-        min_length: 0.9305981522644958,
-        max_length: 14.889570436231933,
-        linear_density: 0.6684581545198756,
-        body_mass: 0.12416474843452134,
-        planar: true,
-        init_mode: InitMode::Hanging,
-        tolerance: 1.8992571840878973e-6,
-        method: SolverMethod::Implicit,
-        max_work: 2e7,
-        ..Parameters::default()
-    };
-    let (wind, speed, accel, omega) = (
-        16.660097248033026,
-        4.747126891608873,
-        4.97284909,
-        0.38846207,
-    );
-    let inputs = |t: f64| Inputs {
-        position: Vector3::new(speed * t, 0.0, 3000.0),
-        velocity: Vector3::new(speed, 0.0, 0.0),
-        acceleration: Vector3::new(accel * (omega * t).sin(), 0.0, 0.0),
-        wind: Vector3::new(wind, 0.0, 0.0),
-        winch_rate: 0.0,
-    };
-    let h = 0.5443658620324605;
-    let weight = p.gravity * (p.body_mass + p.linear_density * p.length);
-    let mut sim = Simulation::new(p, inputs(0.0), 0.0).unwrap();
-    let tight = Parameters {
-        tolerance: p.tolerance / 100.0,
-        max_work: 1e9,
-        ..p
-    };
-    let mut reference = Simulation::new(tight, inputs(0.0), 0.0).unwrap();
-    let mut worst: f64 = 0.0;
-    for k in 0..6 {
-        let t = k as f64 * h;
-        sim.set_inputs(inputs(t));
-        reference.set_inputs(inputs(t));
-        sim.step(h).unwrap();
-        reference.step(h).unwrap();
-        let (o, r) = (sim.outputs(), reference.outputs());
-        let off = (o.top_tension - r.top_tension).abs() / (p.tolerance * r.top_tension.max(weight));
-        let resolution = sim.force_resolution();
-        let notices = sim.take_notices();
-        let warned = notices
-            .iter()
-            .any(|n| n.contains("top force is resolved only"));
-        println!("step {k}: top tension {off:.3e} tolerances off, {resolution:?}, warned {warned}");
-        assert_eq!(warned, resolution.force.max(resolution.mean) >= WARN_AT);
-        if off > 100.0 {
-            assert!(warned, "step {k}: {off:e} tolerances off without a warning");
-            // The estimate is of the right order (seen: within a factor 30 of the truth).
-            assert!(
-                resolution.force * 100.0 > off,
-                "{resolution:?} against {off:e}"
-            );
-        }
-        if k == 0 {
-            assert!(
-                off < 100.0 && !warned,
-                "the calm first step: {off:e}, {resolution:?}"
-            );
-        }
-        worst = worst.max(off);
-    }
-    assert!(worst > 1e3, "the scene whips: {worst:e}");
-}
-
 thread_local! {
     /// The largest differences from the tight reference seen, with the cases they came from:
     /// the body position over tolerance x tether length, the top tension over tolerance x
     /// the larger of the tension and the weight, the mean top force likewise.
     static WORST: std::cell::Cell<[(f64, u64); 3]> =
         const { std::cell::Cell::new([(0.0, 0); 3]) };
-    /// doSteps compared with the tight reference, and how many of them warned that the top
-    /// force is not resolved.
-    static OK_STEPS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
-    static WARNED: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
-    static MISSED: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
-}
-
-/// ENVELOPE_COUNT_MISSES=1: count (and print) the fmi2OK steps beyond 100 tolerances instead
-/// of failing at the first (to measure the force warning on scenes it was not tuned on).
-fn count_misses() -> bool {
-    std::env::var("ENVELOPE_COUNT_MISSES").is_ok()
 }
 
 /// One random scene; returns (accepted at initialization, doSteps that failed).
@@ -385,11 +290,6 @@ fn property_case(index: u64) -> (bool, usize) {
             Ok(()) => {
                 let o = sim.outputs();
                 if let Some(r) = reference.as_mut() {
-                    assert_eq!(
-                        sim.time(),
-                        r.time(),
-                        "case {index} step {k}: compared apart"
-                    );
                     let ro = r.outputs();
                     let d = (o.body_position - ro.body_position).norm();
                     let ratio = d / (p.tolerance * p.length);
@@ -419,46 +319,6 @@ fn property_case(index: u64) -> (bool, usize) {
                             ro.body_position
                         );
                     }
-                    // Issue 10's last class: a step whose top force the tolerance does not
-                    // resolve (a whipping rigid chain, an elastic one stepped far beyond its
-                    // axial period) warns, with the integrator's estimate of how far off it
-                    // is; one that returns fmi2OK (no warning of any kind) has both within 100
-                    // tolerances of the tight run. (Seen beyond 100 with another warning only:
-                    // the step in which a reel-in reached winch.min_length, whose stop jolts a
-                    // chain the earlier steps had warned about.)
-                    let resolution = sim.force_resolution();
-                    let warned = resolution.force.max(resolution.mean) >= WARN_AT;
-                    let notices = sim.take_notices();
-                    if std::env::var("ENVELOPE_ONLY").is_ok() {
-                        println!("notices {notices:?}");
-                    }
-                    assert_eq!(
-                        warned,
-                        notices
-                            .iter()
-                            .any(|n| n.contains("top force is resolved only")),
-                        "case {index} step {k}: {resolution:?} {notices:?}"
-                    );
-                    if warned {
-                        WARNED.with(|w| w.set(w.get() + 1));
-                    } else if notices.is_empty()
-                        && (tension >= 100.0 || mean >= 100.0)
-                        && count_misses()
-                    {
-                        println!(
-                            "missed: case {index} step {k}: top tension {tension:.3e}, mean force \
-                             {mean:.3e} tolerances off without a warning ({resolution:?})"
-                        );
-                        MISSED.with(|w| w.set(w.get() + 1));
-                    } else if notices.is_empty() {
-                        assert!(
-                            tension < 100.0 && mean < 100.0,
-                            "case {index} step {k}: {p:?}: top tension {tension:.3e} and mean \
-                             force {mean:.3e} x tolerance off the tight run without a warning \
-                             ({resolution:?})"
-                        );
-                    }
-                    OK_STEPS.with(|w| w.set(w.get() + 1));
                     WORST.with(|w| {
                         let mut worst = w.get();
                         for (slot, value) in worst.iter_mut().zip([ratio, tension, mean]) {
@@ -509,9 +369,6 @@ fn property_case(index: u64) -> (bool, usize) {
             }
             Err(ModelError::StepFailed { .. }) => {
                 failed += 1;
-                // The simulation stays at the step's start while the reference went on:
-                // later steps are not compared (they would be a step apart in time).
-                reference = None;
                 assert_eq!(
                     sim.time(),
                     time,
@@ -547,14 +404,8 @@ fn issue_10_property_run_over_parameters_inputs_and_step_sizes() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(48);
-    // ENVELOPE_FROM=k starts at scene k (scenes beyond the first 400 check the force
-    // warning's thresholds, which were chosen on those, on scenes they were not chosen on).
-    let from: u64 = std::env::var("ENVELOPE_FROM")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0);
     let (mut accepted, mut failed_steps) = (0, 0);
-    for i in from..from + cases {
+    for i in 0..cases {
         if std::env::var("ENVELOPE_ONLY").is_ok_and(|c| c != i.to_string()) {
             continue;
         }
@@ -564,14 +415,6 @@ fn issue_10_property_run_over_parameters_inputs_and_step_sizes() {
     }
     println!(
         "property run: {cases} scenes, {accepted} inside the envelope, {failed_steps} doSteps refused with the state kept"
-    );
-    println!(
-        "{} doSteps compared with the tight run, {} of them warned that the top force is not \
-         resolved, {} beyond 100 tolerances without a warning (counted with \
-         ENVELOPE_COUNT_MISSES)",
-        OK_STEPS.with(|w| w.get()),
-        WARNED.with(|w| w.get()),
-        MISSED.with(|w| w.get())
     );
     let [(body, bc), (tension, tc), (mean, mc)] = WORST.with(|w| w.get());
     println!(

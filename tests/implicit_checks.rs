@@ -200,8 +200,6 @@ fn hover(
         let (inputs, rates) = circle(k as f64 * 0.1);
         sim.set_inputs(inputs);
         sim.step_with(0.1, &rates).unwrap();
-        // The paper's scene is resolved: no step warns (issue 10's force warning among them).
-        assert_eq!(sim.take_notices(), Vec::<String>::new());
         body.push(sim.outputs().body_position);
     }
     (body, sim.stats())

@@ -9,7 +9,6 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::force_audit::{ForceResolution, SENSITIVITY_FROM};
 use super::io::{InputRates, Inputs, Motion, OutputRates, Outputs, attachment, embed, lift};
 use super::stepper::{Start, Stepper};
 use super::{SHAPE_POINTS, TetherModel, shape_fraction};
@@ -205,11 +204,6 @@ pub struct Engine<const D: usize, C: NodeModel<D>> {
     /// impulse over the step divided by the step), N; before the first step, the force at
     /// initialization.
     mean_force: Vector3<f64>,
-    /// How well the last communication step resolved the top force (not part of the state).
-    resolution: ForceResolution,
-    /// Scratch for the top force's sensitivity (a state, its slope).
-    audit_z: Vec<f64>,
-    audit_f: Vec<f64>,
 }
 
 /// The dynamics evaluated at the state and attachment a step ended at: the outputs there,
@@ -626,9 +620,6 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             end: EndPoint::none(),
             end_slope: vec![0.0; 2 * D * n],
             mean_force,
-            resolution: ForceResolution::default(),
-            audit_z: Vec::new(),
-            audit_f: Vec::new(),
         })
     }
 
@@ -900,11 +891,8 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
     ) -> Result<(), ModelError> {
         let motion = Motion::<D>::new(inputs, rates);
         let mut tau = 0.0;
-        // The impulse on the airship over this step accumulates from here, and so do the
-        // error estimates that say how well the step resolves the top force.
+        // The impulse on the airship over this step accumulates from here.
         self.stepper.take_integral();
-        self.stepper.clear_audit();
-        self.resolution = ForceResolution::default();
         // The last step's end evaluation, offered as this step's first when the inputs
         // continue its motion; it describes the state only until this step moves it.
         let mut offered = self.end.held;
@@ -1003,17 +991,6 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                     .integrate(&mut sys, tau, stop, &mut self.y, tol, start);
                 let reached = result.map_or_else(|e| e.time(), |()| stop);
                 let att_end = sys.at(reached);
-                if result.is_ok() && event.is_none() {
-                    // Before the end evaluation, which the outputs read.
-                    self.resolution.force = Self::force_sensitivity(
-                        &mut sys,
-                        &mut self.stepper,
-                        reached,
-                        &self.y,
-                        tol,
-                        (&mut self.audit_z, &mut self.audit_f),
-                    );
-                }
                 if result.is_ok() && event.is_none() && C::RIGID && rate == 0.0 {
                     // Evaluated here once: the outputs at the step's end, and the next
                     // step's first slope.
@@ -1055,25 +1032,11 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                 None => {
                     let impulse = Vector3::from(self.stepper.take_integral());
                     self.mean_force = impulse / h;
-                    let weight = self.weight();
-                    let (_, impulse_error, _) = self.stepper.audit();
-                    self.resolution.mean = ForceResolution::mean_units(
-                        impulse_error,
-                        tol,
-                        self.mean_force.norm(),
-                        weight,
-                        h,
-                    );
                     if ended {
                         self.end.outputs = self.outputs_here(&self.end.att);
                         self.end.has_outputs = true;
                         self.end.held = true;
                     }
-                    let force = lift(&self.chain.top_force(&motion.attachment(h))).norm();
-                    let notice = self
-                        .resolution
-                        .notice(tol, force, self.mean_force.norm(), weight);
-                    winch.notices.extend(notice);
                     return Ok(());
                 }
             }
@@ -1082,54 +1045,6 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
 }
 
 impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
-    /// The tether's total weight, N (the scale of its forces at rest).
-    fn weight(&self) -> f64 {
-        self.chain.masses().iter().sum::<f64>() * self.chain.properties().gravity
-    }
-
-    /// The top force's error estimate at the end `t` (s, in the step's time) of a step that
-    /// left the relative state `z`, in tolerance units (see [`super::force_audit`]): its
-    /// change along the last full step's error estimate, per unit error ratio, times the
-    /// step's summed error ratios. Measured (two evaluations, counted) only where those sum
-    /// to [`SENSITIVITY_FROM`] or more; 0 elsewhere. `scratch` holds the perturbed state and
-    /// a slope.
-    fn force_sensitivity(
-        sys: &mut StepSystem<'_, D, C>,
-        stepper: &mut Stepper,
-        t: f64,
-        z: &[f64],
-        tol: f64,
-        scratch: (&mut Vec<f64>, &mut Vec<f64>),
-    ) -> f64 {
-        let (zp, slope) = scratch;
-        let (error_sum, _, full) = stepper.audit();
-        // (An estimate from before a re-mesh in this step has another size: none then.)
-        let Some((error, ratio)) =
-            full.filter(|(e, _)| error_sum >= SENSITIVITY_FROM && e.len() == z.len())
-        else {
-            return 0.0;
-        };
-        zp.clear();
-        zp.extend(z.iter().zip(error).map(|(x, e)| x - e));
-        slope.resize(z.len(), 0.0);
-        sys.project(t, zp);
-        sys.rhs(t, zp, slope);
-        let moved = Vector3::from(sys.quadrand());
-        sys.rhs(t, z, slope);
-        let here = Vector3::from(sys.quadrand());
-        stepper.count_evaluation();
-        stepper.count_evaluation();
-        let weight = sys.chain.masses().iter().sum::<f64>() * sys.chain.properties().gravity;
-        ForceResolution::force_units(
-            (here - moved).norm(),
-            ratio,
-            error_sum,
-            tol,
-            here.norm(),
-            weight,
-        )
-    }
-
     fn encode(&self, w: &mut ByteWriter) {
         w.f64s(self.chain.lengths());
         w.f64(self.chain.top_rate());
@@ -1233,9 +1148,6 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
             end,
             end_slope,
             mean_force,
-            resolution: ForceResolution::default(),
-            audit_z: Vec::new(),
-            audit_f: Vec::new(),
         })
     }
 }
@@ -1273,9 +1185,6 @@ impl<const D: usize, C: NodeModel<D>> TetherModel for Engine<D, C> {
     }
     fn stats(&self) -> Stats {
         self.stepper.stats()
-    }
-    fn force_resolution(&self) -> ForceResolution {
-        self.resolution
     }
     fn length_error(&self) -> f64 {
         self.drift

@@ -5,8 +5,6 @@
 //! - [`dynamic`]: the dynamic levels' shared engine (state, events, outputs) over a
 //!   [`dynamic::NodeModel`], the node dynamics a dynamic level supplies;
 //! - [`stepper`]: the integrators and the rule that picks one, shared by the dynamic levels;
-//! - [`force_audit`]: how well a step resolved the top force, from the integrators' error
-//!   estimates (the warning it gives when not well);
 //! - [`rigid`], [`elastic`]: the two dynamic levels' node models;
 //! - [`quasi_static`]: the steady continuous shape at each communication point.
 //!
@@ -16,7 +14,6 @@
 
 pub mod dynamic;
 pub mod elastic;
-pub mod force_audit;
 pub mod io;
 pub mod quasi_static;
 pub mod rigid;
@@ -67,11 +64,6 @@ pub trait TetherModel: std::fmt::Debug + Send {
     fn set_budget(&mut self, steps: u64, work: u64);
     /// Work done so far.
     fn stats(&self) -> Stats;
-    /// How well the last communication step resolved the top force (the default, a level
-    /// without an integrator: not estimated, 0).
-    fn force_resolution(&self) -> force_audit::ForceResolution {
-        force_audit::ForceResolution::default()
-    }
     /// Largest relative constraint (link-length) error of the state (0 without constraints).
     fn length_error(&self) -> f64;
     /// Positions of nodes 1..n as 3-D vectors, m (the level's discrete shape).

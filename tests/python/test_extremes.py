@@ -856,39 +856,3 @@ def test_equilibrium_start_of_a_large_chain_takes_linear_time(make):
     # O(n) work in both (the equilibrium sweep has a few fixed-point iterations per link):
     # 20x the hanging start plus 0.1 s of slack; seen 0.007 s hanging vs 0.58 s equilibrium
     assert times[EQUILIBRIUM] < 20.0 * times[HANGING] + 0.1, times
-
-
-# --------------------------------------------------------------------------------------------
-# a whipping chain (issue 10): the step warns that its top force is not resolved
-# --------------------------------------------------------------------------------------------
-def test_whipping_chain_warns_that_its_top_force_is_unresolved(make):
-    """The property run's worst scene (tests/envelope.rs, its case 11): 3.7 m of 0.67 kg/m in
-    105 rigid segments with a 0.12 kg body, dragged into the wind with a swaying acceleration,
-    0.54 s steps at tolerance 1.9e-6. The top tension swings between 13 and 127 N within a step
-    and its sample is up to 2.5e4 tolerances off a run at a hundredth of the tolerance; from the
-    second step on, fmi2DoStep returns fmi2Warning and logs the integrator's estimate."""
-    wind, speed, accel, omega = 16.660097248033026, 4.747126891608873, 4.97284909, 0.38846207
-    length = 3.7223926090579833
-
-    def inputs(time):
-        return {"airship.x": speed * time, "airship.z": 3000.0, "airship.vx": speed,
-                "airship.ax": accel * math.sin(omega * time), "wind.vx": wind}
-
-    t = make("whipping chain")
-    t.initialize(parameters={"tether.segments": 105, "tether.length": length,
-                             "winch.min_length": length / 4, "winch.max_length": length * 4,
-                             "tether.linear_density": 0.6684581545198756,
-                             "body.mass": 0.12416474843452134, "model.planar": True,
-                             "init.mode": HANGING, "solver.tolerance": 1.8992571840878973e-6,
-                             "solver.method": 2},
-                 inputs=inputs(0.0))
-    h = 0.5443658620324605
-    warned = []
-    for _ in range(6):
-        n = len(t.log)
-        advance(t, h, inputs)   # checks: fmi2Warning exactly when warning lines were logged
-        warned.append([m for s, _, m in t.log[n:]
-                       if s == FMI2_WARNING and "top force is resolved only" in m])
-    assert not warned[0], warned[0]             # the calm first step is resolved
-    assert all(warned[1:]), warned              # then every step warns, once
-    assert all(len(w) == 1 and "solver.tolerance" in w[0] for w in warned[1:]), warned
