@@ -10,7 +10,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::{
-    Audit, DEFAULT_BUDGET, IntegrationError, Memory, Method, Quadrand, Stats, System, axpy, drive,
+    DEFAULT_BUDGET, IntegrationError, Memory, Method, Quadrand, Stats, System, axpy, drive,
 };
 
 // Dormand-Prince 5(4) coefficients (Hairer, Norsett & Wanner, Solving ODEs I, table 5.2).
@@ -82,8 +82,6 @@ pub struct Dopri5 {
     /// The integral of the system's quadrand over the accepted steps since the caller last
     /// cleared it (see [`Memory::integral`]).
     pub integral: Quadrand,
-    /// What the accepted steps' error estimates say (see [`Memory::audit`]).
-    pub audit: Audit,
 }
 
 impl Dopri5 {
@@ -231,19 +229,6 @@ impl<S: System> Method<S> for Dopri5 {
         }
         sum
     }
-    /// The error weights E (fifth- less fourth-order) on the stage values.
-    fn step_integral_error(&self, h: f64) -> Quadrand {
-        let mut sum = [0.0; 3];
-        for (g, e) in self.g.iter().zip(&E) {
-            axpy(h * e, g, &mut sum);
-        }
-        sum
-    }
-    fn error_vector(&self, h: f64, out: &mut [f64]) {
-        for (o, e) in out.iter_mut().zip(&self.sum) {
-            *o = h * e;
-        }
-    }
     fn first_step(&mut self, sys: &mut S, t: f64, y: &[f64], tol: f64, span: f64) -> f64 {
         self.initial_step(sys, t, y, tol, span)
     }
@@ -273,7 +258,6 @@ impl<S: System> Method<S> for Dopri5 {
             stats: &mut self.stats,
             budget: &mut self.budget,
             integral: &mut self.integral,
-            audit: &mut self.audit,
         }
     }
 }

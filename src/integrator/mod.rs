@@ -54,33 +54,6 @@ pub trait System {
 /// The integrand of [`System::quadrand`] (three components: the top force, N).
 pub type Quadrand = [f64; 3];
 
-/// What the error estimates of the accepted steps since the caller last cleared it say,
-/// beyond the state (issue 10: how well the top force is resolved). The driver fills it at
-/// every accepted step; it is scratch, never part of a saved state's meaning.
-#[derive(Clone, Debug, Default)]
-pub struct Audit {
-    /// Sum of the accepted steps' error ratios (tolerance units): a bound, for dynamics that
-    /// do not amplify errors, on the state's error these steps added.
-    pub error_sum: f64,
-    /// Sum over the accepted steps of |the quadrand integral's error estimate| (the
-    /// method's embedded weights on the stage values; N s for the top force).
-    pub impulse_error: f64,
-    /// The error estimate of the last accepted step taken at its full proposal (not cut to
-    /// land on the end), as a state difference, and its error ratio (0: no such step).
-    pub full_error: Vec<f64>,
-    /// See [`Audit::full_error`].
-    pub full_ratio: f64,
-}
-
-impl Audit {
-    /// Clears it for the next span (the buffer is kept).
-    pub fn clear(&mut self) {
-        self.error_sum = 0.0;
-        self.impulse_error = 0.0;
-        self.full_ratio = 0.0;
-    }
-}
-
 /// y += a x, component by component (the stage sums of both methods, and their quadrature).
 fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
     for (yk, xk) in y.iter_mut().zip(x) {
@@ -391,12 +364,6 @@ pub trait Method<S: System> {
     /// After an accepted step of size `h_try` whose proposal was `h`, with the next proposal
     /// `next` (the explicit method records its accuracy-driven step here).
     fn accepted_step(&mut self, _h: f64, _h_try: f64, _next: f64) {}
-    /// The integral's error estimate over the last trial step of size h: the difference of
-    /// the method's embedded weights from its own on the stage values (as
-    /// [`Method::step_integral`]).
-    fn step_integral_error(&self, h: f64) -> Quadrand;
-    /// Writes the last trial step's (of size h) error estimate, a state difference, to `out`.
-    fn error_vector(&self, h: f64, out: &mut [f64]);
     /// The step memory, counters and budget.
     fn memory(&mut self) -> Memory<'_>;
 }
@@ -414,8 +381,6 @@ pub struct Memory<'a> {
     /// The integral of the system's [`System::quadrand`] over the accepted steps since the
     /// caller last cleared it (units of the quadrand times s: the impulse, N s).
     pub integral: &'a mut Quadrand,
-    /// What the accepted steps' error estimates say since the caller last cleared it.
-    pub audit: &'a mut Audit,
 }
 
 /// The driver loop every method shares: from (t0, y) to t1 with error control at `tol`,
@@ -494,21 +459,8 @@ pub fn drive<S: System, M: Method<S>>(
             sys.project(t, y);
             let proposal = h;
             let step = m.step_integral(h_try);
-            let [ex, ey, ez] = m.step_integral_error(h_try);
-            let full = h_try >= proposal;
-            if full {
-                let mut kept = std::mem::take(&mut m.memory().audit.full_error);
-                kept.resize(n, 0.0);
-                m.error_vector(h_try, &mut kept);
-                m.memory().audit.full_error = kept;
-            }
             {
                 let mem = m.memory();
-                mem.audit.error_sum += err;
-                mem.audit.impulse_error += (ex * ex + ey * ey + ez * ez).sqrt();
-                if full {
-                    mem.audit.full_ratio = err;
-                }
                 axpy(1.0, &step, mem.integral);
                 mem.stats.accepted += 1;
                 h = accepted(h, h_try, err, mem.last_error, exponent, rejected_last);

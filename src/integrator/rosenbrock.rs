@@ -25,8 +25,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::{
-    Audit, Copied, DEFAULT_BUDGET, IntegrationError, Linearized, Memory, Method, Quadrand, Scaled,
-    Stats, Zero, axpy, drive, lincomb,
+    Copied, DEFAULT_BUDGET, IntegrationError, Linearized, Memory, Method, Quadrand, Scaled, Stats,
+    Zero, axpy, drive, lincomb,
 };
 
 /// Most stages of a scheme here.
@@ -211,8 +211,6 @@ pub struct Rosenbrock {
     /// The integral of the system's quadrand over the accepted steps since the caller last
     /// cleared it (see [`Memory::integral`]).
     pub integral: Quadrand,
-    /// What the accepted steps' error estimates say (see [`Memory::audit`]).
-    pub audit: Audit,
 }
 
 /// The most points a linearization serves, the one it was taken at included, where the
@@ -259,7 +257,6 @@ impl Rosenbrock {
             age_limit: MAX_JACOBIAN_AGE,
             factored: 0,
             integral: [0.0; 3],
-            audit: Audit::default(),
         }
     }
 
@@ -317,27 +314,6 @@ impl Rosenbrock {
     /// Whether the held linearization may serve one more point by its age.
     fn young(&self) -> bool {
         self.jacobian_age + 1 < self.age_limit
-    }
-
-    /// The stage recursion of `trial` for a component whose rows of J are zero (a W-method
-    /// keeps its order for that J), over the last trial step of size h: u_i = gamma h g_i +
-    /// gamma sum_j c_ij u_j, and sum_i w_i u_i for the weights `w` (the solution's or the
-    /// error estimate's). (The f_t term is left out likewise: the autonomous form's time
-    /// column of J is zero for it.)
-    fn stage_sum(&self, h: f64, w: &[f64; S]) -> Quadrand {
-        let gamma = self.tab.gamma;
-        let mut u = [[0.0; 3]; S];
-        let mut sum = [0.0; 3];
-        for i in 0..self.tab.stages {
-            let mut ui = [0.0; 3];
-            axpy(gamma * h, &self.g[i], &mut ui);
-            for j in 0..i {
-                axpy(gamma * self.tab.c[i][j], &u[j], &mut ui);
-            }
-            axpy(w[i], &ui, &mut sum);
-            u[i] = ui;
-        }
-        sum
     }
 
     /// One trial step from (t, y) of size h; leaves the result in `stage` and returns the
@@ -418,17 +394,24 @@ impl<S: Linearized> Method<S> for Rosenbrock {
     fn slope_quadrand(&mut self) -> &mut Quadrand {
         &mut self.g[0]
     }
-    /// The stage recursion of `trial` for the quadrand (see `stage_sum`), with the
-    /// solution's weights.
+    /// The stage recursion of `trial` for a component whose rows of J are zero (a W-method
+    /// keeps its order for that J): u_i = gamma h g_i + gamma sum_j c_ij u_j, the integral
+    /// sum_i m_i u_i. (The f_t term is left out likewise: the autonomous form's time column
+    /// of J is zero for it.)
     fn step_integral(&self, h: f64) -> Quadrand {
-        self.stage_sum(h, &self.tab.m)
-    }
-    /// The same recursion with the error weights.
-    fn step_integral_error(&self, h: f64) -> Quadrand {
-        self.stage_sum(h, &self.tab.e)
-    }
-    fn error_vector(&self, _h: f64, out: &mut [f64]) {
-        out.copy_from_slice(&self.f);
+        let gamma = self.tab.gamma;
+        let mut u = [[0.0; 3]; S];
+        let mut sum = [0.0; 3];
+        for i in 0..self.tab.stages {
+            let mut ui = [0.0; 3];
+            axpy(gamma * h, &self.g[i], &mut ui);
+            for j in 0..i {
+                axpy(gamma * self.tab.c[i][j], &u[j], &mut ui);
+            }
+            axpy(self.tab.m[i], &ui, &mut sum);
+            u[i] = ui;
+        }
+        sum
     }
     /// Linearizes at the new point, or keeps the linearization held while it is young
     /// enough and the system allows it.
@@ -486,7 +469,6 @@ impl<S: Linearized> Method<S> for Rosenbrock {
             stats: &mut self.stats,
             budget: &mut self.budget,
             integral: &mut self.integral,
-            audit: &mut self.audit,
         }
     }
 }

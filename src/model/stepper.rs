@@ -168,37 +168,6 @@ impl Stepper {
         [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
     }
 
-    /// Clears both integrators' audits (see [`crate::integrator::Audit`]) for a new
-    /// communication step.
-    pub fn clear_audit(&mut self) {
-        self.explicit.audit.clear();
-        self.implicit.audit.clear();
-    }
-
-    /// What the accepted steps' error estimates said since [`Stepper::clear_audit`]: the sum
-    /// of their error ratios, the sum of the quadrand integral's error estimates (N s), and
-    /// the last full step's error estimate with its ratio, from the integrator used last
-    /// when both have one.
-    pub fn audit(&self) -> (f64, f64, Option<(&[f64], f64)>) {
-        let (e, i) = (&self.explicit.audit, &self.implicit.audit);
-        let explicit_last = match self.method {
-            SolverMethod::Explicit => true,
-            SolverMethod::Implicit => false,
-            SolverMethod::Auto => self.last_explicit.unwrap_or(false),
-        };
-        let full = match (e.full_ratio > 0.0, i.full_ratio > 0.0) {
-            (true, false) => Some(e),
-            (false, true) => Some(i),
-            (true, true) => Some(if explicit_last { e } else { i }),
-            (false, false) => None,
-        };
-        (
-            e.error_sum + i.error_sum,
-            e.impulse_error + i.impulse_error,
-            full.map(|a| (&a.full_error[..], a.full_ratio)),
-        )
-    }
-
     /// Counts an evaluation made for the integration outside the integrators (the one at a
     /// step's end that the next step starts from).
     pub fn count_evaluation(&mut self) {
