@@ -4,7 +4,8 @@
 //!
 //! The property run tries `ENVELOPE_CASES` random scenes (default 48 in CI, a few seconds;
 //! the longer run, about 4 min, is
-//! `ENVELOPE_CASES=400 cargo test --release --test envelope -- --nocapture`). Each scene
+//! `ENVELOPE_CASES=400 cargo test --release --test envelope -- --nocapture`; `ENVELOPE_FROM=400`
+//! starts at scene 400). Each scene
 //! draws the level, dimension, segment count, tether and body, wind, an airship motion, a
 //! winch paying out or reeling in (a third of the moving scenes) and a communication step,
 //! and checks:
@@ -290,6 +291,11 @@ fn property_case(index: u64) -> (bool, usize) {
             Ok(()) => {
                 let o = sim.outputs();
                 if let Some(r) = reference.as_mut() {
+                    assert_eq!(
+                        sim.time(),
+                        r.time(),
+                        "case {index} step {k}: compared apart"
+                    );
                     let ro = r.outputs();
                     let d = (o.body_position - ro.body_position).norm();
                     let ratio = d / (p.tolerance * p.length);
@@ -369,6 +375,9 @@ fn property_case(index: u64) -> (bool, usize) {
             }
             Err(ModelError::StepFailed { .. }) => {
                 failed += 1;
+                // The simulation stays at the step's start while the reference went on:
+                // later steps are not compared (they would be a step apart in time).
+                reference = None;
                 assert_eq!(
                     sim.time(),
                     time,
@@ -404,8 +413,13 @@ fn issue_10_property_run_over_parameters_inputs_and_step_sizes() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(48);
+    // ENVELOPE_FROM=k starts at scene k (scenes the first 400 did not show).
+    let from: u64 = std::env::var("ENVELOPE_FROM")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
     let (mut accepted, mut failed_steps) = (0, 0);
-    for i in 0..cases {
+    for i in from..from + cases {
         if std::env::var("ENVELOPE_ONLY").is_ok_and(|c| c != i.to_string()) {
             continue;
         }
