@@ -225,6 +225,16 @@ pub struct Rosenbrock {
 /// linearization in the saved state), and 100 saves only 1 % more.
 pub const MAX_JACOBIAN_AGE: u64 = 20;
 
+/// The first `count` stage vectors with their coefficients `coef(j)`, as [`lincomb`] takes
+/// them.
+fn weighted(count: usize, coef: impl Fn(usize) -> f64, stages: &[Vec<f64>]) -> [(f64, &[f64]); S] {
+    let mut terms: [(f64, &[f64]); S] = [(0.0, &[]); S];
+    for (j, term) in terms.iter_mut().enumerate().take(count) {
+        *term = (coef(j), &stages[j]);
+    }
+    terms
+}
+
 impl Default for Rosenbrock {
     fn default() -> Self {
         Self::new()
@@ -331,10 +341,7 @@ impl Rosenbrock {
         // (see `lincomb`), without bounds checks in the inner loops.
         for i in 0..self.tab.stages {
             if i > 0 {
-                let mut terms: [(f64, &[f64]); S] = [(0.0, &[]); S];
-                for (j, term) in terms.iter_mut().enumerate().take(i) {
-                    *term = (self.tab.at[i][j], &self.u[j]);
-                }
+                let terms = weighted(i, |j| self.tab.at[i][j], &self.u);
                 lincomb(&mut self.stage, Copied(y), &terms[..i]);
                 sys.rhs(t + self.tab.alpha[i] * h, &self.stage, &mut self.f);
                 self.g[i] = sys.quadrand();
@@ -343,10 +350,7 @@ impl Rosenbrock {
             let (done, rest) = self.u.split_at_mut(i);
             let ui = &mut rest[0];
             let f = if i == 0 { &self.f0 } else { &self.f };
-            let mut terms: [(f64, &[f64]); S] = [(0.0, &[]); S];
-            for (j, term) in terms.iter_mut().enumerate().take(i) {
-                *term = (gamma * self.tab.c[i][j], &done[j]);
-            }
+            let terms = weighted(i, |j| gamma * self.tab.c[i][j], done);
             lincomb(ui, Scaled(gamma * h, f), &terms[..i]);
             if self.has_ft {
                 // Non-autonomous: the stage carries gamma_i h f_t (Hairer & Wanner IV.7.25),
@@ -361,14 +365,9 @@ impl Rosenbrock {
         sys.scale(&mut self.scale);
         // The solution into `stage`, the error estimate into `f` (free now).
         let stages = self.tab.stages;
-        let mut terms: [(f64, &[f64]); S] = [(0.0, &[]); S];
-        for (j, term) in terms.iter_mut().enumerate().take(stages) {
-            *term = (self.tab.m[j], &self.u[j]);
-        }
+        let terms = weighted(stages, |j| self.tab.m[j], &self.u);
         lincomb(&mut self.stage, Copied(y), &terms[..stages]);
-        for (j, term) in terms.iter_mut().enumerate().take(stages) {
-            *term = (self.tab.e[j], &self.u[j]);
-        }
+        let terms = weighted(stages, |j| self.tab.e[j], &self.u);
         lincomb(&mut self.f, Zero, &terms[..stages]);
         let mut worst: f64 = 0.0;
         let mut finite = true;
