@@ -248,6 +248,11 @@ impl<const D: usize> EndPoint<D> {
     }
 }
 
+/// The fraction of the integrators' velocity tolerance within which the master's inputs
+/// count as continuing the last step's motion: a rigid chain then skips the projection at the
+/// step's start, and a step starts from the last one's end evaluation (see [`Engine::step`]).
+const CONTINUED: f64 = 1e-3;
+
 /// The attachment motion a state is consistent with, and the step that led there.
 #[derive(Clone, Copy, Debug)]
 struct Anchor<const D: usize> {
@@ -292,7 +297,7 @@ impl<const D: usize> Anchor<D> {
     /// of `allowed` (m/s, the integrators' velocity error at the tolerance), so the impulse a
     /// projection would apply changes no node's velocity by more than that.
     fn continued_by<C: NodeModel<D>>(&self, att: &Attachment<D>, allowed: f64) -> bool {
-        C::RIGID && (att.velocity - self.velocity).amax() <= 1e-3 * allowed
+        C::RIGID && (att.velocity - self.velocity).amax() <= CONTINUED * allowed
     }
 
     /// Moves a state consistent with this anchor to the master's attachment `att`.
@@ -931,7 +936,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                 // tolerance, the rule before, that scene always evaluated afresh). The translation
                 // changes the slope only through the density at the shifted altitudes, a few parts
                 // in 1e11 per millimetre.
-                let allowed = 1e-3 * tol * scale;
+                let allowed = CONTINUED * tol * scale;
                 let wind = motion.wind(0.0);
                 let e = &self.end;
                 offered = offered
