@@ -175,7 +175,8 @@ fn issue_10_a_failed_step_keeps_the_last_good_state_and_bounded_work() {
 
 /// Class 8, the exact count: with the budget at W segment evaluations the failed step has
 /// used at most W / n evaluations plus one trial step's (an explicit Dormand-Prince attempt
-/// costs 6), and no fewer than W / n less one attempt; the failed work stays counted.
+/// costs 6, the top force's check 2, and the evaluation at the point it starts from 1), and
+/// no fewer than W / n less one trial step; the failed work stays counted.
 #[test]
 fn issue_10_work_budget_counts_segment_evaluations() {
     let n = 500;
@@ -192,7 +193,7 @@ fn issue_10_work_budget_counts_segment_evaluations() {
     let used = sim.stats().evaluations - before;
     let allowed = budget as u64 / n as u64;
     assert!(
-        used <= allowed + 6 && used + 6 >= allowed,
+        used <= allowed + 9 && used + 9 >= allowed,
         "{used} evaluations for a budget of {budget} segment evaluations at {n} segments"
     );
 }
@@ -203,6 +204,9 @@ thread_local! {
     /// the larger of the tension and the weight, the mean top force likewise.
     static WORST: std::cell::Cell<[(f64, u64); 3]> =
         const { std::cell::Cell::new([(0.0, 0); 3]) };
+    /// Compared doSteps and those whose top tension, mean top force were more than 100
+    /// tolerance units from the tight reference, per level (rigid, elastic).
+    static OFF: std::cell::Cell<[[u64; 3]; 2]> = const { std::cell::Cell::new([[0; 3]; 2]) };
 }
 
 /// One random scene; returns (accepted at initialization, doSteps that failed).
@@ -334,6 +338,26 @@ fn property_case(index: u64) -> (bool, usize) {
                         }
                         w.set(worst);
                     });
+                    if (tension > 100.0 || mean > 100.0)
+                        && std::env::var_os("ENVELOPE_LIST_OFF").is_some()
+                    {
+                        println!(
+                            "off: case {index} step {k} {:?} {:?} n {} h {h}: tension {tension:.3e} \
+                             mean {mean:.3e} evaluations {}",
+                            p.level,
+                            p.method,
+                            p.segments,
+                            sim.stats().evaluations - before
+                        );
+                    }
+                    OFF.with(|c| {
+                        let mut counts = c.get();
+                        let row = &mut counts[(p.level == TetherLevel::Elastic) as usize];
+                        row[0] += 1;
+                        row[1] += (tension > 100.0) as u64;
+                        row[2] += (mean > 100.0) as u64;
+                        c.set(counts);
+                    });
                 }
                 let finite = o
                     .body_position
@@ -435,5 +459,11 @@ fn issue_10_property_run_over_parameters_inputs_and_step_sizes() {
         "largest differences from the tight reference: body {body:.3e} x tolerance x length \
          (case {bc}), top tension {tension:.3e} x tolerance x max(tension, weight) (case {tc}), \
          mean top force {mean:.3e} x tolerance x max(|mean|, weight) (case {mc})"
+    );
+    let [rigid, elastic] = OFF.with(|c| c.get());
+    println!(
+        "beyond 100 tolerance units: top tension in {} of {} rigid and {} of {} elastic doSteps, \
+         mean top force in {} and {}",
+        rigid[1], rigid[0], elastic[1], elastic[0], rigid[2], elastic[2]
     );
 }

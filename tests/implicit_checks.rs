@@ -9,6 +9,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use tether::bytes::{ByteReader, ByteWriter};
+use tether::integrator::CHECK_EVERY;
 use tether::integrator::rosenbrock::MAX_JACOBIAN_AGE;
 use tether::params::{Parameters, SolverMethod};
 use tether::physics::atmosphere::Atmosphere;
@@ -205,6 +206,12 @@ fn hover(
     (body, sim.stats())
 }
 
+/// The steps whose top-force error is checked in `steps` steps of a scene whose force error
+/// stays far below the tolerance: the first, then one in every `CHECK_EVERY`.
+fn force_checks(steps: u64) -> u64 {
+    1 + (steps - 1) / CHECK_EVERY
+}
+
 fn max_difference(a: &[nalgebra::Vector3<f64>], b: &[nalgebra::Vector3<f64>]) -> f64 {
     a.iter()
         .zip(b)
@@ -218,7 +225,9 @@ fn max_difference(a: &[nalgebra::Vector3<f64>], b: &[nalgebra::Vector3<f64>]) ->
 /// 4 evaluations each (three stages, and one at the end, which the outputs use and the next
 /// step starts from: the master's inputs continue the motion to 2e-9 m/s, within a thousandth
 /// of the velocity tolerance), plus one at the start of each of the steps that linearize
-/// afresh (one in 20), none rejected. The explicit integrator needs a step below
+/// afresh (one in 20), and two for each check of the top force's error (the first step's and
+/// one in every `CHECK_EVERY`: the hover's force error stays far below its tolerance), none
+/// rejected. The explicit integrator needs a step below
 /// 0.9 / omega_max, i.e. evaluations in proportion to n.
 #[test]
 fn implicit_hover_matches_explicit_reference_at_n_independent_cost() {
@@ -236,7 +245,10 @@ fn implicit_hover_matches_explicit_reference_at_n_independent_cost() {
         assert_eq!(implicit.accepted, 600);
         // One linearization serves MAX_JACOBIAN_AGE = 20 steps (issue 13).
         assert_eq!(implicit.linearizations, 600 / MAX_JACOBIAN_AGE);
-        assert_eq!(implicit.evaluations, 4 * 600 + implicit.linearizations);
+        assert_eq!(
+            implicit.evaluations,
+            4 * 600 + implicit.linearizations + 2 * force_checks(600)
+        );
     }
     // 4x the segments: about 4x the explicit work (its step bound scales as 1/n).
     assert!(explicit_work[1] > 3 * explicit_work[0], "{explicit_work:?}");
@@ -306,7 +318,8 @@ fn issue_13_held_linearization_travels_with_the_state() {
 /// Issue 13: where the master's inputs continue the FMU's own motion (the hover's exact
 /// jerk and snap at tolerance 1e-3), each step starts from the evaluation the last one ended
 /// with: ROS2 then costs exactly two evaluations per step (its second stage and the end),
-/// plus a fresh start wherever the linearization is renewed (every 20 steps), and the body
+/// plus a fresh start wherever the linearization is renewed (every 20 steps) and two per
+/// check of the top force (see `force_checks`), and the body
 /// follows the explicit reference as closely as with fresh starts (1.5e-3 m measured; the
 /// bound is the tolerance times the 550 m tether, over 60 s). A state read back mid-run
 /// continues bit for bit, so the held end evaluation travels with it.
@@ -317,7 +330,10 @@ fn issue_13_end_evaluation_starts_the_next_step() {
     assert_eq!(stats.rejected, 0);
     assert_eq!(stats.accepted, 600);
     assert_eq!(stats.linearizations, 600 / MAX_JACOBIAN_AGE);
-    assert_eq!(stats.evaluations, 2 * 600 + stats.linearizations);
+    assert_eq!(
+        stats.evaluations,
+        2 * 600 + stats.linearizations + 2 * force_checks(600)
+    );
     let err = max_difference(&body, &reference);
     assert!(err < 1e-3 * 550.0, "{err:e}");
 

@@ -166,14 +166,22 @@ fn scenes() -> Vec<(&'static str, u64)> {
 /// recurrence (issue 13), which changed these scenes by round-off only: against the numbers
 /// before, node positions at most 2.6e-12 m (8.6e-16 of their coordinates), the top force
 /// and the tensions at most 7.2e-11 N (4.0e-13 relative), the body velocity at most
-/// 2.2e-13 m/s, with the same evaluation counts.
+/// 2.2e-13 m/s, with the same evaluation counts; and again when the top force came under
+/// the integrators' error control (issue 10: a step is also rejected when the force moves by
+/// more than the tolerance between its result and its embedded solution). That is not
+/// round-off: where the force's error had been above the tolerance (the first steps from
+/// rest, the jumps) the steps are shorter. Against the numbers before, every output and node
+/// position moved at most 1.2e-4 m or 1.5e-5 relative at tolerance 1e-6 ("spatial isa auto",
+/// "input jump"; the tolerance allows 5.5e-4 m per step), 7.8e-3 m or 9.5e-4 relative at
+/// 1e-4 ("loose hanging"), 1.7e-6 m explicit; evaluations 917 -> 989, 352 -> 471 and
+/// 458 -> 470 over those runs.
 const RECORDED: &[(&str, u64)] = &[
-    ("spatial isa auto", 0x1cb9bd827e3b31af),
-    ("planar constant explicit", 0x12de1a6001b0f780),
-    ("spatial implicit loose hanging", 0xab0754f564e1db95),
-    ("payout splits", 0x22a0bff31d53e162),
-    ("reel-in merges", 0x1fe429d3e5d47ab5),
-    ("input jump", 0x2e1534ba77f869aa),
+    ("spatial isa auto", 0xb7aa4415d7bf2a20),
+    ("planar constant explicit", 0x5adecc4b654a618b),
+    ("spatial implicit loose hanging", 0x4853b7abd48bf48d),
+    ("payout splits", 0x0925eff5c3eb247b),
+    ("reel-in merges", 0x5afc4a54eb603b1e),
+    ("input jump", 0x3798f93d923fcb17),
 ];
 
 #[test]

@@ -10,7 +10,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::{
-    DEFAULT_BUDGET, IntegrationError, Memory, Method, Quadrand, Stats, System, axpy, drive,
+    DEFAULT_BUDGET, IntegrationError, Memory, Method, Quadrand, QuadrandCheck, Stats, System, axpy,
+    drive,
 };
 
 // Dormand-Prince 5(4) coefficients (Hairer, Norsett & Wanner, Solving ODEs I, table 5.2).
@@ -74,6 +75,8 @@ pub struct Dopri5 {
     pub accuracy_step: f64,
     /// Error ratio of the last accepted step (for the PI controller).
     pub last_error: f64,
+    /// The top force's error control (see [`QuadrandCheck`]).
+    pub check: QuadrandCheck,
     /// Work done so far.
     pub stats: Stats,
     /// Internal steps (accepted or rejected) still allowed; the caller refills it, for
@@ -89,6 +92,7 @@ impl Dopri5 {
     pub fn new() -> Self {
         Dopri5 {
             last_error: 1e-4,
+            check: QuadrandCheck::default(),
             budget: DEFAULT_BUDGET,
             ..Default::default()
         }
@@ -159,8 +163,10 @@ impl Dopri5 {
         weighted(&mut self.sum, &self.k, &E);
         let mut worst: f64 = 0.0;
         let mut finite = true;
-        for ((e, scale), next) in self.sum.iter().zip(&self.scale).zip(&self.stage) {
-            let r = (h * e).abs() / (tol * scale);
+        for ((e, scale), next) in self.sum.iter_mut().zip(&self.scale).zip(&self.stage) {
+            // The error estimate itself stays in `sum` (for `error_estimate`).
+            *e *= h;
+            let r = e.abs() / (tol * scale);
             finite &= !r.is_nan() && next.is_finite();
             worst = worst.max(r);
         }
@@ -241,6 +247,9 @@ impl<S: System> Method<S> for Dopri5 {
     fn result(&self) -> &[f64] {
         &self.stage
     }
+    fn error_estimate(&self) -> &[f64] {
+        &self.sum
+    }
     fn exponent(&self) -> f64 {
         0.2
     }
@@ -258,6 +267,7 @@ impl<S: System> Method<S> for Dopri5 {
             stats: &mut self.stats,
             budget: &mut self.budget,
             integral: &mut self.integral,
+            check: &mut self.check,
         }
     }
 }

@@ -49,6 +49,13 @@ pub trait System {
     fn quadrand(&self) -> Quadrand {
         [0.0; 3]
     }
+    /// The error ratio of the quadrand at the end of a trial step at `t`: how far it moves
+    /// between the step's result `y` and its embedded solution `y - e` (`e` the local error
+    /// estimate), over what tolerance `tol` allows it; <= 1 accepts (default 0: the quadrand
+    /// is not under error control). Returns the evaluations it made beside.
+    fn quadrand_error(&mut self, _t: f64, _y: &[f64], _e: &[f64], _tol: f64) -> (f64, u64) {
+        (0.0, 0)
+    }
 }
 
 /// The integrand of [`System::quadrand`] (three components: the top force, N).
@@ -351,6 +358,9 @@ pub trait Method<S: System> {
     fn attempt(&mut self, sys: &mut S, t: f64, h: f64, y: &[f64], tol: f64) -> f64;
     /// The last trial step's result.
     fn result(&self) -> &[f64];
+    /// The last trial step's local error estimate (result less the embedded solution, in
+    /// the state's units).
+    fn error_estimate(&self) -> &[f64];
     /// 1 / (order of the error estimate + 1), for the step controller.
     fn exponent(&self) -> f64;
     /// Factorizations in the last trial step (charged as [`FACTORIZATION_COST`] evaluations
@@ -368,6 +378,38 @@ pub trait Method<S: System> {
     fn memory(&mut self) -> Memory<'_>;
 }
 
+/// The memory of the quadrand's error control ([`System::quadrand_error`], two evaluations
+/// per check), part of a method's step memory: a step is checked when the last check's gain
+/// predicts a ratio above [`CHECK_FROM`], and at least every [`CHECK_EVERY`] accepted steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadrandCheck {
+    /// The quadrand's error ratio per unit of the state's at the last check (infinite
+    /// before the first: the first step is checked).
+    pub gain: f64,
+    /// Accepted steps since the last check.
+    pub unchecked: u64,
+}
+
+impl Default for QuadrandCheck {
+    fn default() -> Self {
+        QuadrandCheck {
+            gain: f64::INFINITY,
+            unchecked: 0,
+        }
+    }
+}
+
+/// The predicted quadrand error ratio (gain times the step's state error ratio) above which
+/// a step's quadrand is checked. The gain is the chain's sensitivity of the top force to the
+/// state's error (it changes with the tension and the configuration, not from step to step):
+/// on the paper's hover the ratio is at most 0.03 at tolerance 1e-6 (median 2e-3), 2e-3 at
+/// 1e-3, so a tenth leaves a margin of ten to a ratio of 1.
+pub const CHECK_FROM: f64 = 0.1;
+
+/// Accepted steps between two checks of the quadrand at most, where the gain predicts no
+/// need: the gain is measured anew that often (two evaluations in 16 steps).
+pub const CHECK_EVERY: u64 = 16;
+
 /// A method's step memory and counters, lent to the driver.
 pub struct Memory<'a> {
     /// Proposed next step, s (0: none yet).
@@ -381,6 +423,8 @@ pub struct Memory<'a> {
     /// The integral of the system's [`System::quadrand`] over the accepted steps since the
     /// caller last cleared it (units of the quadrand times s: the impulse, N s).
     pub integral: &'a mut Quadrand,
+    /// The quadrand's error control.
+    pub check: &'a mut QuadrandCheck,
 }
 
 /// The driver loop every method shares: from (t0, y) to t1 with error control at `tol`,
@@ -445,7 +489,24 @@ pub fn drive<S: System, M: Method<S>>(
         }
         h = h.min(m.step_cap(sys));
         let (last, h_try) = landing(t, t1, h)?;
-        let err = m.attempt(sys, t, h_try, y, tol);
+        let mut err = m.attempt(sys, t, h_try, y, tol);
+        let check = *m.memory().check;
+        if err <= 1.0 {
+            if check.gain * err > CHECK_FROM || check.unchecked + 1 >= CHECK_EVERY {
+                let t_end = if last { t1 } else { t + h_try };
+                let (ratio, evaluations) =
+                    sys.quadrand_error(t_end, m.result(), m.error_estimate(), tol);
+                let mem = m.memory();
+                mem.stats.evaluations += evaluations;
+                *mem.check = QuadrandCheck {
+                    gain: ratio / err.max(1e-12),
+                    unchecked: 0,
+                };
+                err = err.max(ratio);
+            } else {
+                m.memory().check.unchecked += 1;
+            }
+        }
         let now = m.memory().stats.evaluations;
         let spent = now - charged + FACTORIZATION_COST * m.factorizations_per_attempt();
         charged = now;
@@ -486,3 +547,104 @@ pub fn drive<S: System, M: Method<S>>(
 
 /// Default step budget: internal steps allowed before giving up (a guard against hangs).
 pub const DEFAULT_BUDGET: u64 = 1_000_000;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The harmonic oscillator y0' = y1, y1' = -y0 with a quadrand `gain` y0 whose error is
+    /// under control (or not), and its exact Jacobian for the implicit method.
+    struct Sensitive {
+        gain: f64,
+        controlled: bool,
+        beta: f64,
+        checks: u64,
+    }
+    impl System for Sensitive {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+            dy[0] = y[1];
+            dy[1] = -y[0];
+        }
+        fn scale(&self, s: &mut [f64]) {
+            s.iter_mut().for_each(|x| *x = 1.0);
+        }
+        fn quadrand_error(&mut self, _t: f64, _y: &[f64], e: &[f64], tol: f64) -> (f64, u64) {
+            if !self.controlled {
+                return (0.0, 0);
+            }
+            self.checks += 1;
+            ((self.gain * e[0]).abs() / tol, 2)
+        }
+    }
+    impl Linearized for Sensitive {
+        fn linearize(&mut self, _t: f64, _y: &[f64], _dy: &[f64]) {}
+        fn factor(&mut self, beta: f64) -> bool {
+            self.beta = beta;
+            true
+        }
+        /// (I - beta J)^-1 with J = [[0, 1], [-1, 0]].
+        fn solve(&mut self, x: &mut [f64]) {
+            let b = self.beta;
+            let (x0, x1) = (x[0], x[1]);
+            let d = 1.0 + b * b;
+            x[0] = (x0 + b * x1) / d;
+            x[1] = (x1 - b * x0) / d;
+        }
+    }
+
+    /// Issue 10: with the quadrand under control, its error at t = 10 stays within the same
+    /// bound the state's error meets at its own tolerance (20 tol t, see the Dormand-Prince
+    /// oscillator test), where a quadrand 1e6 times as sensitive as the state is off by far
+    /// more without the control; every accepted step was checked (the gain stays high), and
+    /// each check is counted as two evaluations.
+    #[test]
+    fn quadrand_error_control_bounds_a_sensitive_quadrand() {
+        let tol = 1e-6;
+        let gain = 1e6;
+        for implicit in [false, true] {
+            let run = |controlled: bool| {
+                let mut sys = Sensitive {
+                    gain,
+                    controlled,
+                    beta: 0.0,
+                    checks: 0,
+                };
+                let mut y = [1.0, 0.0];
+                let (mut ex, mut im) = (Dopri5::new(), Rosenbrock::new());
+                for k in 0..100 {
+                    let (t0, t1) = (k as f64 * 0.1, (k + 1) as f64 * 0.1);
+                    if implicit {
+                        im.integrate(&mut sys, t0, t1, &mut y, tol).unwrap();
+                    } else {
+                        ex.integrate(&mut sys, t0, t1, &mut y, tol).unwrap();
+                    }
+                }
+                let stats = if implicit { im.stats } else { ex.stats };
+                let error = (gain * (y[0] - 10f64.cos())).abs();
+                (error, stats, sys.checks)
+            };
+            let (free, free_stats, _) = run(false);
+            let (error, stats, checks) = run(true);
+            let bound = 20.0 * tol * 10.0;
+            assert!(error < bound, "implicit {implicit}: {error:e}");
+            assert!(
+                free > 10.0 * bound,
+                "implicit {implicit}: {free:e} without control"
+            );
+            assert!(stats.accepted > free_stats.accepted);
+            assert!(checks > 0);
+            if !implicit {
+                // One at each call's start, one for the first step's estimate, six per
+                // attempt, one after each accepted step but the last of a call, two per check.
+                let attempts = stats.accepted + stats.rejected;
+                assert_eq!(
+                    stats.evaluations,
+                    100 + 1 + 6 * attempts + (stats.accepted - 100) + 2 * checks
+                );
+            }
+        }
+    }
+}

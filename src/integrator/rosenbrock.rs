@@ -25,8 +25,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::{
-    Copied, DEFAULT_BUDGET, IntegrationError, Linearized, Memory, Method, Quadrand, Scaled, Stats,
-    Zero, axpy, drive, lincomb,
+    Copied, DEFAULT_BUDGET, IntegrationError, Linearized, Memory, Method, Quadrand, QuadrandCheck,
+    Scaled, Stats, Zero, axpy, drive, lincomb,
 };
 
 /// Most stages of a scheme here.
@@ -193,6 +193,8 @@ pub struct Rosenbrock {
     pub next_step: f64,
     /// Error ratio of the last accepted step (for the PI controller).
     pub last_error: f64,
+    /// The top force's error control (see [`QuadrandCheck`]).
+    pub check: QuadrandCheck,
     /// Work done so far.
     pub stats: Stats,
     /// Internal steps (accepted or rejected) still allowed; the caller refills it, for
@@ -261,6 +263,7 @@ impl Rosenbrock {
             scale: Vec::new(),
             next_step: 0.0,
             last_error: 1e-4,
+            check: QuadrandCheck::default(),
             stats: Stats::default(),
             budget: DEFAULT_BUDGET,
             jacobian_age: MAX_JACOBIAN_AGE,
@@ -455,6 +458,9 @@ impl<S: Linearized> Method<S> for Rosenbrock {
     fn result(&self) -> &[f64] {
         &self.stage
     }
+    fn error_estimate(&self) -> &[f64] {
+        &self.f
+    }
     fn exponent(&self) -> f64 {
         self.tab.exponent
     }
@@ -468,6 +474,7 @@ impl<S: Linearized> Method<S> for Rosenbrock {
             stats: &mut self.stats,
             budget: &mut self.budget,
             integral: &mut self.integral,
+            check: &mut self.check,
         }
     }
 }

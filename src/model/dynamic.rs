@@ -400,6 +400,9 @@ struct StepSystem<'a, const D: usize, C: NodeModel<D>> {
     /// The top force at the last evaluation, N, in 3-D (the quadrand the integrators
     /// integrate into the impulse on the airship).
     top: Quadrand,
+    /// The weight of the tether and the body, N: the top force's error scale where the
+    /// force itself is smaller.
+    weight: f64,
 }
 
 /// Largest omega_max h (the fastest transverse mode at the current point times the span
@@ -499,6 +502,28 @@ impl<const D: usize, C: NodeModel<D>> System for StepSystem<'_, D, C> {
     }
     fn quadrand(&self) -> Quadrand {
         self.top
+    }
+    fn quadrand_error(&mut self, t: f64, z: &[f64], e: &[f64], tol: f64) -> (f64, u64) {
+        let m = D * self.chain.links();
+        let att = self.absolute(t, z);
+        let wind = self.motion.wind(t - self.t0);
+        self.absolute.resize(3 * m, 0.0);
+        let (state, acc) = self.absolute.split_at_mut(2 * m);
+        let (pos, vel) = state.split_at(m);
+        self.chain.evaluate(&att, &wind, pos, vel, acc);
+        let top = self.chain.top_force(&att);
+        for (x, ex) in state.iter_mut().zip(e) {
+            *x -= ex;
+        }
+        let (pos, vel) = state.split_at(m);
+        self.chain.evaluate(&att, &wind, pos, vel, acc);
+        let embedded = self.chain.top_force(&att);
+        self.absolute.truncate(2 * m);
+        let scale = top.norm().max(self.weight);
+        if scale == 0.0 {
+            return (0.0, 2);
+        }
+        ((top - embedded).norm() / (tol * scale), 2)
     }
     fn project(&mut self, t: f64, z: &mut [f64]) {
         let m = D * self.chain.links();
@@ -967,6 +992,8 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                 // The integrators work in time since the communication point (a master whose
                 // clock is Unix time, 1.7e9 s, would leave steps of 1e-6 s below the time
                 // resolution of absolute times); errors are reported in absolute time.
+                let weight =
+                    self.chain.properties().gravity * self.chain.masses().iter().sum::<f64>();
                 let mut sys = StepSystem {
                     motion,
                     t0: 0.0,
@@ -981,6 +1008,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                     span: stop - tau,
                     point_omega: None,
                     top: [0.0; 3],
+                    weight,
                 };
                 shift(&mut self.y, &att, -1.0);
                 let start = Start {

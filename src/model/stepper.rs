@@ -3,7 +3,8 @@
 
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::integrator::{
-    Dopri5, IntegrationError, Linearized, Quadrand, Rosenbrock, Stats, rosenbrock,
+    self as integrator, Dopri5, IntegrationError, Linearized, Quadrand, QuadrandCheck, Rosenbrock,
+    Stats, rosenbrock,
 };
 use crate::params::{Parameters, SolverMethod};
 
@@ -230,6 +231,10 @@ impl Stepper {
             Some(false) => 1,
             Some(true) => 2,
         });
+        for check in [self.explicit.check, self.implicit.check] {
+            w.f64(check.gain);
+            w.u64(check.unchecked);
+        }
     }
 
     /// Reads step memories and counters back.
@@ -274,6 +279,13 @@ impl Stepper {
             2 => Some(true),
             x => return Err(format!("integrator choice {x} is not one")),
         };
+        for check in [&mut st.explicit.check, &mut st.implicit.check] {
+            let (gain, unchecked) = (r.f64()?, r.u64()?);
+            if gain.is_nan() || gain < 0.0 || unchecked >= integrator::CHECK_EVERY {
+                return Err("top-force check memory out of range".into());
+            }
+            *check = QuadrandCheck { gain, unchecked };
+        }
         Ok(st)
     }
 
