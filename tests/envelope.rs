@@ -209,6 +209,17 @@ thread_local! {
     static OFF: std::cell::Cell<[[u64; 3]; 2]> = const { std::cell::Cell::new([[0; 3]; 2]) };
 }
 
+/// `ENVELOPE_TOL_SCALE=s` runs every scene at s times its drawn tolerance (and its reference
+/// at a hundredth of that, down to 1e-12): with s = 0.01 the run compares the references of
+/// the run at s = 1 with references a hundred times tighter again, which tells a step whose
+/// answer converges with the tolerance from one whose model answer is not determined.
+fn tolerance_scale() -> f64 {
+    std::env::var("ENVELOPE_TOL_SCALE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1.0)
+}
+
 /// One random scene; returns (accepted at initialization, doSteps that failed).
 fn property_case(index: u64) -> (bool, usize) {
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15 ^ (index.wrapping_mul(0x1000_0001) + 1));
@@ -229,7 +240,7 @@ fn property_case(index: u64) -> (bool, usize) {
         },
         init_mode: rng.pick(&[InitMode::Equilibrium, InitMode::Hanging]),
         method: rng.pick(&[SolverMethod::Auto, SolverMethod::Implicit]),
-        tolerance: rng.log(1e-8, 1e-4),
+        tolerance: rng.log(1e-8, 1e-4) * tolerance_scale(),
         max_work: 2e7,
         ..Parameters::default()
     };
@@ -274,7 +285,7 @@ fn property_case(index: u64) -> (bool, usize) {
     let weight = p.gravity * (p.body_mass + p.linear_density * p.length);
     // The same scene at a hundred times the accuracy: an OK answer must agree with it.
     let tight = Parameters {
-        tolerance: (p.tolerance / 100.0).max(1e-11),
+        tolerance: (p.tolerance / 100.0).max(1e-12),
         max_work: 1e9,
         ..p
     };
