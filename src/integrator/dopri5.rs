@@ -273,11 +273,11 @@ impl<S: System> Method<S> for Dopri5 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
     /// y' = -y and the harmonic oscillator, against their exact solutions.
-    struct Oscillator;
+    pub(in crate::integrator) struct Oscillator;
     impl System for Oscillator {
         fn dim(&self) -> usize {
             2

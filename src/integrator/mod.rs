@@ -550,6 +550,7 @@ pub const DEFAULT_BUDGET: u64 = 1_000_000;
 
 #[cfg(test)]
 mod tests {
+    use super::dopri5::tests::Oscillator;
     use super::*;
 
     /// The harmonic oscillator y0' = y1, y1' = -y0 with a quadrand `gain` y0 whose error is
@@ -564,12 +565,11 @@ mod tests {
         fn dim(&self) -> usize {
             2
         }
-        fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
-            dy[0] = y[1];
-            dy[1] = -y[0];
+        fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+            Oscillator.rhs(t, y, dy);
         }
         fn scale(&self, s: &mut [f64]) {
-            s.iter_mut().for_each(|x| *x = 1.0);
+            Oscillator.scale(s);
         }
         fn quadrand_error(&mut self, _t: f64, _y: &[f64], e: &[f64], tol: f64) -> (f64, u64) {
             if !self.controlled {
