@@ -314,9 +314,10 @@ fn property_case(index: u64) -> (bool, usize) {
                     let ro = r.outputs();
                     let d = (o.body_position - ro.body_position).norm();
                     let ratio = d / (p.tolerance * p.length);
-                    // The state is under error control: seen at most 23 x tolerance x length
-                    // after six steps (400 scenes); a hundred leaves room for the error's
-                    // growth over the steps without letting a wrong state through.
+                    // The state is under error control: seen at most 11 x tolerance x length
+                    // after six steps (scenes 0-799; 28 before the top force came under the
+                    // steps' control too); a hundred leaves room for the error's growth over
+                    // the steps without letting a wrong state through.
                     assert!(
                         ratio < 100.0,
                         "case {index} step {k}: {p:?}: body {:?} vs {:?} at a hundredth of the \
