@@ -220,6 +220,18 @@ fn tolerance_scale() -> f64 {
         .unwrap_or(1.0)
 }
 
+/// The tight reference's work budget per doStep, segment evaluations: 1e8 (five times the
+/// scenes' own, 2e7), or `ENVELOPE_REFERENCE_WORK`. A reference that runs out of it ends
+/// that scene's comparisons. The first 48 scenes (CI) compare the same doSteps with 1e9, in
+/// 58 s instead of 23 (scene 45's reference, 219 elastic segments on 1.07 m at 1.2e-8, ran
+/// 43 s of it); the figures of 400 scenes in the README were taken with 1e9.
+fn reference_work() -> f64 {
+    std::env::var("ENVELOPE_REFERENCE_WORK")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1e8)
+}
+
 /// One random scene; returns (accepted at initialization, doSteps that failed).
 fn property_case(index: u64) -> (bool, usize) {
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15 ^ (index.wrapping_mul(0x1000_0001) + 1));
@@ -286,7 +298,7 @@ fn property_case(index: u64) -> (bool, usize) {
     // The same scene at a hundred times the accuracy: an OK answer must agree with it.
     let tight = Parameters {
         tolerance: (p.tolerance / 100.0).max(1e-12),
-        max_work: 1e9,
+        max_work: reference_work(),
         ..p
     };
     let mut reference = Simulation::new(tight, inputs(0.0), 0.0).ok();

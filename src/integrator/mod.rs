@@ -492,10 +492,17 @@ pub fn drive<S: System, M: Method<S>>(
         let mut err = m.attempt(sys, t, h_try, y, tol);
         let check = *m.memory().check;
         if err <= 1.0 {
-            if check.gain * err > CHECK_FROM || check.unchecked + 1 >= CHECK_EVERY {
+            // (An infinite gain checks even a step whose state error is 0.)
+            if check.gain == f64::INFINITY
+                || check.gain * err > CHECK_FROM
+                || check.unchecked + 1 >= CHECK_EVERY
+            {
                 let t_end = if last { t1 } else { t + h_try };
                 let (ratio, evaluations) =
                     sys.quadrand_error(t_end, m.result(), m.error_estimate(), tol);
+                // A force that is not finite where the state is rejects the step (and checks
+                // the next: its gain is infinite).
+                let ratio = if ratio >= 0.0 { ratio } else { f64::INFINITY };
                 let mem = m.memory();
                 mem.stats.evaluations += evaluations;
                 *mem.check = QuadrandCheck {
@@ -646,5 +653,38 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The oscillator whose first quadrand check is not finite (a force evaluation that gave
+    /// NaN where the state is finite).
+    struct NanOnce(bool);
+    impl System for NanOnce {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+            Oscillator.rhs(t, y, dy);
+        }
+        fn scale(&self, s: &mut [f64]) {
+            Oscillator.scale(s);
+        }
+        fn quadrand_error(&mut self, _t: f64, _y: &[f64], _e: &[f64], _tol: f64) -> (f64, u64) {
+            let first = !self.0;
+            self.0 = true;
+            (if first { f64::NAN } else { 0.0 }, 2)
+        }
+    }
+
+    /// A check that is not finite rejects the step rather than pass it unchecked (the
+    /// retry, checked because its gain is infinite, is accepted), and the integration ends
+    /// on the exact solution.
+    #[test]
+    fn a_quadrand_check_that_is_not_finite_rejects_the_step() {
+        let mut y = [1.0, 0.0];
+        let mut st = Dopri5::new();
+        st.integrate(&mut NanOnce(false), 0.0, 1.0, &mut y, 1e-8)
+            .unwrap();
+        assert_eq!(st.stats.rejected, 1);
+        assert!((y[0] - 1f64.cos()).abs() < 1e-7, "{y:?}");
     }
 }
