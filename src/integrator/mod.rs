@@ -605,8 +605,8 @@ mod tests {
     /// Issue 10: with the quadrand under control, its error at t = 10 stays within the same
     /// bound the state's error meets at its own tolerance (20 tol t, see the Dormand-Prince
     /// oscillator test), where a quadrand 1e6 times as sensitive as the state is off by far
-    /// more without the control; every accepted step was checked (the gain stays high), and
-    /// each check is counted as two evaluations.
+    /// more without the control; each check is counted as two evaluations (a step whose
+    /// predicted ratio is small, such as a short landing step, goes unchecked).
     #[test]
     fn quadrand_error_control_bounds_a_sensitive_quadrand() {
         let tol = 1e-6;
