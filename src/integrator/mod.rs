@@ -561,12 +561,15 @@ mod tests {
     use super::*;
 
     /// The harmonic oscillator y0' = y1, y1' = -y0 with a quadrand `gain` y0 whose error is
-    /// under control (or not), and its exact Jacobian for the implicit method.
+    /// under control (or not), and its exact Jacobian for the implicit method; with
+    /// `nan_first` the first check is not finite (a force evaluation that gave NaN where the
+    /// state is finite).
     struct Sensitive {
         gain: f64,
         controlled: bool,
         beta: f64,
         checks: u64,
+        nan_first: bool,
     }
     impl System for Sensitive {
         fn dim(&self) -> usize {
@@ -583,6 +586,9 @@ mod tests {
                 return (0.0, 0);
             }
             self.checks += 1;
+            if self.nan_first && self.checks == 1 {
+                return (f64::NAN, 2);
+            }
             ((self.gain * e[0]).abs() / tol, 2)
         }
     }
@@ -618,6 +624,7 @@ mod tests {
                     controlled,
                     beta: 0.0,
                     checks: 0,
+                    nan_first: false,
                 };
                 let mut y = [1.0, 0.0];
                 let (mut ex, mut im) = (Dopri5::new(), Rosenbrock::new());
@@ -655,26 +662,6 @@ mod tests {
         }
     }
 
-    /// The oscillator whose first quadrand check is not finite (a force evaluation that gave
-    /// NaN where the state is finite).
-    struct NanOnce(bool);
-    impl System for NanOnce {
-        fn dim(&self) -> usize {
-            2
-        }
-        fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
-            Oscillator.rhs(t, y, dy);
-        }
-        fn scale(&self, s: &mut [f64]) {
-            Oscillator.scale(s);
-        }
-        fn quadrand_error(&mut self, _t: f64, _y: &[f64], _e: &[f64], _tol: f64) -> (f64, u64) {
-            let first = !self.0;
-            self.0 = true;
-            (if first { f64::NAN } else { 0.0 }, 2)
-        }
-    }
-
     /// A check that is not finite rejects the step rather than pass it unchecked (the
     /// retry, checked because its gain is infinite, is accepted), and the integration ends
     /// on the exact solution.
@@ -682,8 +669,14 @@ mod tests {
     fn a_quadrand_check_that_is_not_finite_rejects_the_step() {
         let mut y = [1.0, 0.0];
         let mut st = Dopri5::new();
-        st.integrate(&mut NanOnce(false), 0.0, 1.0, &mut y, 1e-8)
-            .unwrap();
+        let mut sys = Sensitive {
+            gain: 0.0,
+            controlled: true,
+            beta: 0.0,
+            checks: 0,
+            nan_first: true,
+        };
+        st.integrate(&mut sys, 0.0, 1.0, &mut y, 1e-8).unwrap();
         assert_eq!(st.stats.rejected, 1);
         assert!((y[0] - 1f64.cos()).abs() < 1e-7, "{y:?}");
     }

@@ -400,8 +400,8 @@ struct StepSystem<'a, const D: usize, C: NodeModel<D>> {
     /// The top force at the last evaluation, N, in 3-D (the quadrand the integrators
     /// integrate into the impulse on the airship).
     top: Quadrand,
-    /// The weight of the tether and the body, N: the top force's error scale where the
-    /// force itself is smaller.
+    /// The weight of the tether and the body at the stretch's start, N: the top force's
+    /// error scale where the force itself is smaller.
     weight: f64,
 }
 
@@ -507,23 +507,25 @@ impl<const D: usize, C: NodeModel<D>> System for StepSystem<'_, D, C> {
         let m = D * self.chain.links();
         let att = self.absolute(t, z);
         let wind = self.motion.wind(t - self.t0);
+        // The state in the scratch's first 2m numbers, the accelerations after them.
         self.absolute.resize(3 * m, 0.0);
-        let (state, acc) = self.absolute.split_at_mut(2 * m);
-        let (pos, vel) = state.split_at(m);
-        self.chain.evaluate(&att, &wind, pos, vel, acc);
-        let top = self.chain.top_force(&att);
-        for (x, ex) in state.iter_mut().zip(e) {
-            *x -= ex;
+        let mut forces = [Vector::<D>::zeros(); 2];
+        for (k, force) in forces.iter_mut().enumerate() {
+            let (state, acc) = self.absolute.split_at_mut(2 * m);
+            if k == 1 {
+                // The embedded solution.
+                state.iter_mut().zip(e).for_each(|(x, ex)| *x -= ex);
+            }
+            let (pos, vel) = state.split_at(m);
+            self.chain.evaluate(&att, &wind, pos, vel, acc);
+            *force = self.chain.top_force(&att);
         }
-        let (pos, vel) = state.split_at(m);
-        self.chain.evaluate(&att, &wind, pos, vel, acc);
-        let embedded = self.chain.top_force(&att);
         self.absolute.truncate(2 * m);
-        let scale = top.norm().max(self.weight);
+        let scale = forces[0].norm().max(self.weight);
         if scale == 0.0 {
             return (0.0, 2);
         }
-        ((top - embedded).norm() / (tol * scale), 2)
+        ((forces[0] - forces[1]).norm() / (tol * scale), 2)
     }
     fn project(&mut self, t: f64, z: &mut [f64]) {
         let m = D * self.chain.links();
