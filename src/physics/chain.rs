@@ -717,6 +717,7 @@ impl<const D: usize> Chain<D> {
             lin,
             ..
         } = &mut self.ws;
+        let (links, masses, damping) = lin.capture();
         for k in 0..n {
             let (r, v, a) = (node::<D>(pos, k), node::<D>(vel, k), node::<D>(acc, k));
             let ek = e[k];
@@ -728,24 +729,23 @@ impl<const D: usize> Chain<D> {
                 let rho_l = 0.5 * (rho[k] + rho[k + 1]) * self.lengths[k];
                 dm = law.segment_derivative(&ek, &(wind - (v0 + v) * 0.5), rho_l);
             }
-            lin.links[k] = LinkData {
+            links[k] = LinkData {
                 d: r - r0,
                 w: v - v0,
                 da: proj * (a - a0),
                 stiffness: proj * (tension[k] / self.lengths[k]),
                 drag: dm,
             };
-            lin.mass[k] = self.mass[k + 1];
-            lin.damping[k] = Matrix::zeros();
+            masses[k] = self.mass[k + 1];
+            damping[k] = Matrix::zeros();
             (r0, v0, a0) = (r, v, a);
         }
         if p.body_cd_area != 0.0 {
-            lin.damping[n - 1] = body_drag_derivative(&(wind - v0), rho[n], p.body_cd_area);
+            damping[n - 1] = body_drag_derivative(&(wind - v0), rho[n], p.body_cd_area);
         }
         if self.top_rate > 0.0 {
-            lin.damping[0] += eye * (0.5 * p.linear_density * self.top_rate);
+            damping[0] += eye * (0.5 * p.linear_density * self.top_rate);
         }
-        lin.mark_captured();
     }
 
     /// The linearization held for implicit steps (captured by [`Chain::linearize`], if ever

@@ -19,6 +19,8 @@
 //! block is mass dominated, so each block is inverted through the Schur complement of its
 //! D x D part).
 
+use std::cell::{Cell, RefCell};
+
 use nalgebra::SMatrix;
 
 use super::chain::Vector;
@@ -129,12 +131,12 @@ impl<const D: usize> LinkData<D> {
 #[derive(Clone, Debug)]
 pub struct Linearization<const D: usize> {
     /// Per link (index k-1 for link k).
-    pub links: Vec<LinkData<D>>,
+    links: Vec<LinkData<D>>,
     /// Node masses of nodes 1..=n, kg.
-    pub mass: Vec<f64>,
+    mass: Vec<f64>,
     /// Extra velocity damping of each node, N/(m/s): body drag on the last node, payout
     /// thrust on the first (d F_i / d v_i = -damping_i).
-    pub damping: Vec<Matrix<D>>,
+    damping: Vec<Matrix<D>>,
     /// Whether the data above were captured at a state (false for placeholders).
     captured: bool,
     /// Whether `upper`, `inv` and `x` hold the factorization at `beta` of the data above.
@@ -145,6 +147,13 @@ pub struct Linearization<const D: usize> {
     /// inv_i * L_i, for the forward substitution.
     x: Vec<Block<D>>,
     q: Vec<(f64, Vector<D>)>,
+    /// The captured data as [`Linearization::encode`] writes them, made at the first encoding
+    /// after a capture and copied by the ones after it: an FMU saves its state before every
+    /// step, and a linearization held for up to 20 steps cost that save most of its time
+    /// (issue 13). The buffer keeps its capacity, so a step allocates nothing.
+    encoded: RefCell<Vec<u8>>,
+    /// Whether `encoded` holds the data captured last.
+    encoded_fresh: Cell<bool>,
 }
 
 /// The linear system was singular at this step size (the caller tries a smaller step).
@@ -165,6 +174,8 @@ impl<const D: usize> Linearization<D> {
             inv: vec![Block::zero(); n],
             x: vec![Block::zero(); n],
             q: vec![(0.0, Vector::zeros()); n],
+            encoded: RefCell::default(),
+            encoded_fresh: Cell::new(false),
         }
     }
 
@@ -173,11 +184,15 @@ impl<const D: usize> Linearization<D> {
         self.links.len()
     }
 
-    /// Records that the link data, masses and damping were just captured at a state (by the
-    /// chain's linearization): any factorization held is of older data.
-    pub fn mark_captured(&mut self) {
+    /// Storage to capture a linearization into: per link its data, the masses of nodes
+    /// 1..=n (kg) and each node's extra velocity damping (N/(m/s)), all to be overwritten.
+    /// From here the linearization counts as captured at the new state: any factorization
+    /// or encoding held is of older data.
+    pub fn capture(&mut self) -> (&mut [LinkData<D>], &mut [f64], &mut [Matrix<D>]) {
         self.captured = true;
         self.factored = false;
+        self.encoded_fresh.set(false);
+        (&mut self.links, &mut self.mass, &mut self.damping)
     }
 
     /// Whether a captured linearization is held.
@@ -191,16 +206,10 @@ impl<const D: usize> Linearization<D> {
         self.captured && self.factored && self.beta.to_bits() == beta.to_bits()
     }
 
-    /// Appends the captured data and the step scale of the factorization held (the
-    /// factorization itself is a function of the two, rebuilt by [`Linearization::decode`]).
-    pub fn encode(&self, w: &mut ByteWriter) {
-        w.bool(self.captured);
-        if !self.captured {
-            return;
-        }
-        // Each link's 3 D + 2 D^2 numbers, then the masses and the damping blocks, each
-        // kind written as one block (an FMU step saves its state: a block per link cost as
-        // much as the rest of the state).
+    /// Appends the captured data: each link's 3 D + 2 D^2 numbers, then the masses and the
+    /// damping blocks, each kind written as one block (a block per link cost as much as the
+    /// rest of the state).
+    fn encode_data(&self, w: &mut ByteWriter) {
         w.f64_records(&self.links, 3 * D + 2 * D * D, |link, out| {
             let parts: [&[f64]; 5] = [
                 link.d.as_slice(),
@@ -219,6 +228,26 @@ impl<const D: usize> Linearization<D> {
         w.f64_records(&self.damping, D * D, |m, out| {
             out.copy_from_slice(m.as_slice())
         });
+    }
+
+    /// Appends the captured data and the step scale of the factorization held (the
+    /// factorization itself is a function of the two, rebuilt by [`Linearization::decode`]).
+    pub fn encode(&self, w: &mut ByteWriter) {
+        w.bool(self.captured);
+        if !self.captured {
+            return;
+        }
+        let mut encoded = self.encoded.borrow_mut();
+        if !self.encoded_fresh.get() {
+            let mut fresh = ByteWriter {
+                bytes: std::mem::take(&mut *encoded),
+            };
+            fresh.bytes.clear();
+            self.encode_data(&mut fresh);
+            *encoded = fresh.bytes;
+            self.encoded_fresh.set(true);
+        }
+        w.bytes.extend_from_slice(&encoded);
         w.opt_f64(self.factored.then_some(self.beta));
     }
 
@@ -228,6 +257,7 @@ impl<const D: usize> Linearization<D> {
     pub fn decode(&mut self, r: &mut ByteReader) -> Result<(), String> {
         self.captured = r.bool()?;
         self.factored = false;
+        self.encoded_fresh.set(false);
         if !self.captured {
             return Ok(());
         }
@@ -399,6 +429,45 @@ impl<const D: usize> Linearization<D> {
 mod tests {
     use super::*;
     use nalgebra::{DMatrix, DVector};
+
+    /// The encoding kept between captures is that of the data captured last: encoding twice
+    /// gives the same bytes, a new capture gives the new data's bytes (never the old ones),
+    /// and what is read back encodes the same again.
+    #[test]
+    fn encoding_follows_each_capture() {
+        const D: usize = 2;
+        let fill = |lin: &mut Linearization<D>, x: f64| {
+            let (links, masses, damping) = lin.capture();
+            for (k, (link, (m, c))) in links
+                .iter_mut()
+                .zip(masses.iter_mut().zip(damping.iter_mut()))
+                .enumerate()
+            {
+                let a = x + k as f64;
+                link.d = Vector::<D>::new(a, -1.0);
+                link.stiffness = Matrix::<D>::identity() * a;
+                *m = 2.0 + a;
+                *c = Matrix::<D>::identity() * (0.1 * a);
+            }
+        };
+        let encoded = |lin: &Linearization<D>| {
+            let mut w = ByteWriter::default();
+            lin.encode(&mut w);
+            w.bytes
+        };
+        let (mut held, mut fresh) = (Linearization::<D>::new(4), Linearization::<D>::new(4));
+        fill(&mut held, 1.0);
+        let first = encoded(&held);
+        assert_eq!(encoded(&held), first);
+        fill(&mut held, 5.0);
+        fill(&mut fresh, 5.0);
+        let second = encoded(&held);
+        assert_ne!(second, first);
+        assert_eq!(second, encoded(&fresh));
+        let mut read = Linearization::<D>::new(4);
+        read.decode(&mut ByteReader::new(&second)).unwrap();
+        assert_eq!(encoded(&read), second);
+    }
 
     /// The block elimination equals a dense solve of the same assembled matrix.
     #[test]
