@@ -174,14 +174,18 @@ fn scenes() -> Vec<(&'static str, u64)> {
 /// position moved at most 1.2e-4 m or 1.5e-5 relative at tolerance 1e-6 ("spatial isa auto",
 /// "input jump"; the tolerance allows 5.5e-4 m per step), 7.8e-3 m or 9.5e-4 relative at
 /// 1e-4 ("loose hanging"), 1.7e-6 m explicit; evaluations 917 -> 989, 352 -> 471 and
-/// 458 -> 470 over those runs.
+/// 458 -> 470 over those runs; and again when the projection's link solve began to carry its
+/// pivots as ratios of leading minors and the evaluation to multiply by 1 / l_k and to take
+/// 1 / den and 1 / t of its recursion from one division (issue 13), which changed these
+/// scenes by round-off only: against the numbers before, every output and node coordinate at
+/// most 1.5e-10 (m, m/s or N) or 1.2e-10 relative, with the same evaluation counts.
 const RECORDED: &[(&str, u64)] = &[
-    ("spatial isa auto", 0xb7aa4415d7bf2a20),
-    ("planar constant explicit", 0x5adecc4b654a618b),
-    ("spatial implicit loose hanging", 0x4853b7abd48bf48d),
-    ("payout splits", 0x0925eff5c3eb247b),
-    ("reel-in merges", 0x5afc4a54eb603b1e),
-    ("input jump", 0x3798f93d923fcb17),
+    ("spatial isa auto", 0x821eac9c82c446c3),
+    ("planar constant explicit", 0x56576c2dd5622417),
+    ("spatial implicit loose hanging", 0xfe139235627089de),
+    ("payout splits", 0x9c81369eab2301de),
+    ("reel-in merges", 0xe2a3905273c5eb8b),
+    ("input jump", 0x422f8fbdf6aa8821),
 ];
 
 #[test]

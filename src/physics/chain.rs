@@ -92,6 +92,8 @@ pub struct Chain<const D: usize> {
     mass: Vec<f64>,
     /// Inverse node masses, 1/kg; entry 0 is 0 because node 0 is prescribed.
     inv_mass: Vec<f64>,
+    /// 1 / l_k of each link, 1/m (multiplied where the hot loops would divide).
+    inv_length: Vec<f64>,
     ws: Workspace<D>,
 }
 
@@ -143,10 +145,12 @@ impl<const D: usize> Workspace<D> {
     }
 }
 
-/// The power of two (2^512) past which the articulated-body recursion divides the fraction
+/// The power of two (2^256) past which the articulated-body recursion divides the fraction
 /// it carries the axial mass in by itself (see [`Chain::evaluate`]): exact, and far from
-/// overflow, as one node multiplies the fraction's parts by at most about 1 + M_chain / m_k.
-const RESCALE: f64 = f64::from_bits((1023 + 512) << 52);
+/// overflow, as one node multiplies the fraction's parts by at most about 1 + M_chain / m_k
+/// (2^42 at the declared ranges' extreme, a 1e5 kg body under 2.5e-8 kg nodes) and the
+/// recursion divides by the product of the two (below 2^600).
+const RESCALE: f64 = f64::from_bits((1023 + 256) << 52);
 
 /// Free node k (the lower end of link k, the upper end of link k+1) in the articulated-body
 /// recursion: what one pass of [`Chain::evaluate`] computes for the next.
@@ -293,6 +297,7 @@ impl<const D: usize> Chain<D> {
             top_accel: 0.0,
             mass: vec![0.0; n + 1],
             inv_mass: vec![0.0; n + 1],
+            inv_length: vec![0.0; n],
             ws: Workspace::new(n),
         };
         chain.update_masses();
@@ -312,6 +317,10 @@ impl<const D: usize> Chain<D> {
         for i in 1..=n {
             self.inv_mass[i] = 1.0 / self.mass[i];
         }
+        self.inv_length.resize(n, 0.0);
+        for (il, l) in self.inv_length.iter_mut().zip(&self.lengths) {
+            *il = 1.0 / l;
+        }
     }
 
     /// Sets the first link's length l_1 (m), its rate l'_1 (m/s, the payout speed) and its
@@ -323,6 +332,7 @@ impl<const D: usize> Chain<D> {
         self.mass[0] = self.node_mass(0);
         self.mass[1] = self.node_mass(1);
         self.inv_mass[1] = 1.0 / self.mass[1];
+        self.inv_length[0] = 1.0 / length;
     }
 
     /// The first link's second length derivative l''_1, m/s^2.
@@ -522,6 +532,9 @@ impl<const D: usize> Chain<D> {
         let mut prev = att.position;
         for k in 0..self.links() {
             let r = node::<D>(pos, k);
+            // Divided per component (not multiplied by 1 / |d|): a link along an axis then has
+            // an exactly unit direction, which a heavy body's tension needs (an error of eps in
+            // e_k is eps M g on a node of mass m: 2e-5 m/s^2 at M / m = 1e10).
             self.ws.e[k] = (r - prev).normalize();
             prev = r;
         }
@@ -570,16 +583,17 @@ impl<const D: usize> Chain<D> {
         }
         // Constraint terms c_k = e_k . (a_k - a_(k-1)) of each link, into `tension` for now.
         let (mut v_prev, mut rate, mut accel) = (att.velocity, self.top_rate, self.top_accel);
-        for ((c, l), v) in self
+        for (((c, l), il), v) in self
             .ws
             .tension
             .iter_mut()
             .zip(&self.lengths)
+            .zip(&self.inv_length)
             .zip(vel.chunks_exact(D))
         {
             let v = Vector::<D>::from_column_slice(v);
             let dv = v - v_prev;
-            *c = (rate * rate + l * accel - dv.norm_squared()) / l;
+            *c = (rate * rate + l * accel - dv.norm_squared()) * il;
             (v_prev, rate, accel) = (v, 0.0, 0.0);
         }
         let Workspace {
@@ -641,10 +655,12 @@ impl<const D: usize> Chain<D> {
             *rate = across * *inv_m;
             let t = m * den + num;
             let den_next = across_m * t + cos * cos * den;
-            let inv_den = 1.0 / den_next;
+            // 1 / den_next and 1 / t from one division.
+            let r = 1.0 / (den_next * t);
+            let inv_den = t * r;
             *a = t * inv_den;
             up.share = den * inv_den;
-            up.inv_sum = den / t;
+            up.inv_sum = den * den_next * r;
             (num, den) = (t, den_next);
             if den > RESCALE {
                 (num, den) = rescaled(num, den);
@@ -807,9 +823,9 @@ impl<const D: usize> Chain<D> {
             for k in 0..n {
                 let r = node::<D>(pos, k);
                 let d = r - prev;
-                let l = self.lengths[k];
+                let (l, il) = (self.lengths[k], self.inv_length[k]);
                 let g = 0.5 * (d.norm_squared() - l * l);
-                worst = worst.max((g / (l * l)).abs());
+                worst = worst.max((g * il * il).abs());
                 self.ws.e[k] = d;
                 self.ws.tension[k] = -g;
                 prev = r;

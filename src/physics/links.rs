@@ -17,6 +17,26 @@
 
 use nalgebra::SVector;
 
+/// The range the forward sweep keeps its leading minors in (see `LinkSolver::forward`).
+const MINOR_MIN: f64 = f64::from_bits((1023 - 500) << 52);
+/// See [`MINOR_MIN`].
+const MINOR_MAX: f64 = f64::from_bits((1023 + 500) << 52);
+
+/// The minors and the right-hand side they scale, multiplied by the power of two that brings
+/// the first to [1, 2): exact (no bit of their ratios changes). Out of line: a branch that is
+/// rarely taken, kept off the sweep's serial chains. A minor that is zero or not finite is
+/// left as it is (the solve then gives non-finite values, which its callers check).
+#[cold]
+#[inline(never)]
+fn rescaled(p1: f64, p2: f64, z: f64) -> (f64, f64, f64) {
+    let exponent = ((p1.to_bits() >> 52) & 0x7ff) as i64;
+    if exponent == 0 || exponent == 0x7ff {
+        return (p1, p2, z);
+    }
+    let scale = f64::from_bits(((2 * 1023 - exponent).max(1) as u64) << 52);
+    (p1 * scale, p2 * scale, z * scale)
+}
+
 /// Scratch storage for [`solve`], sized once per chain so the hot path never allocates.
 #[derive(Clone, Debug, Default)]
 pub struct LinkSolver {
@@ -48,6 +68,15 @@ impl LinkSolver {
 
     /// The forward sweep of the Thomas algorithm: `rhs` becomes the eliminated right-hand
     /// side, `c` the eliminated upper diagonal.
+    ///
+    /// The pivots are carried as ratios of leading principal minors, piv_k = P_k / P_(k-1)
+    /// with P_k = diag_k P_(k-1) - lower_k^2 P_(k-2), and the eliminated right-hand side as
+    /// z_k = x_k P_k = rhs_k P_(k-1) - lower_k z_(k-1): both serial chains are a multiply and
+    /// a subtraction per link, and the one division per link (1 / P_k) hangs off them. The
+    /// classic sweep, piv_k = diag_k - lower_k c_(k-1) with c_(k-1) = upper_(k-1) /
+    /// piv_(k-1), holds a division in its chain and took twice as long (issue 13). The minors
+    /// are positive (the matrix is positive definite) and are kept within 2^+-500 by exact
+    /// powers of two, which leave every ratio unchanged.
     fn forward<const D: usize>(
         &mut self,
         dirs: &[SVector<f64, D>],
@@ -60,11 +89,11 @@ impl LinkSolver {
         if self.c.len() != n {
             self.c.resize(n, 0.0);
         }
-        // Forward sweep. Row k (0-based) couples link k with links k-1 and k+1; the node shared
-        // by links k and k+1 is node k+1 (1-based), with inverse mass inv_mass[k + 1]. Row k's
-        // lower entry equals row k-1's upper one (the matrix is symmetric).
-        let mut prev_c = 0.0;
-        let mut prev_x = 0.0;
+        // Row k (0-based) couples link k with links k-1 and k+1; the node shared by links k
+        // and k+1 is node k+1 (1-based), with inverse mass inv_mass[k + 1]. Row k's lower
+        // entry equals row k-1's upper one (the matrix is symmetric).
+        // P_(k-1), P_(k-2) and z_(k-1), from the empty minor P_(-1) = 1.
+        let (mut p1, mut p2, mut z) = (1.0, 0.0, 0.0);
         let mut lower = 0.0;
         for k in 0..n {
             let diag = dirs[k].norm_squared() * (inv_mass[k + 1] + inv_mass[k]);
@@ -73,13 +102,15 @@ impl LinkSolver {
             } else {
                 0.0
             };
-            let inv = 1.0 / (diag - lower * prev_c);
-            let ck = upper * inv;
-            let xk = (rhs[k] - lower * prev_x) * inv;
-            self.c[k] = ck;
-            rhs[k] = xk;
-            prev_c = ck;
-            prev_x = xk;
+            let p = diag * p1 - lower * lower * p2;
+            z = rhs[k] * p1 - lower * z;
+            let inv = 1.0 / p;
+            self.c[k] = upper * p1 * inv;
+            rhs[k] = z * inv;
+            (p2, p1) = (p1, p);
+            if !(MINOR_MIN..=MINOR_MAX).contains(&p1.abs()) {
+                (p1, p2, z) = rescaled(p1, p2, z);
+            }
             lower = upper;
         }
     }
@@ -153,6 +184,48 @@ mod tests {
                 x[k],
                 dense[k]
             );
+        }
+    }
+
+    /// Leading minors that would overflow (light nodes on long links: each pivot ~1e9) or
+    /// underflow (heavy nodes on short links: ~1e-13) within 300 links are kept in range
+    /// without changing the answer: the sweep equals a dense LU solve, with a heavy body at the
+    /// end. The bound is 1e-9 of the solution's size: the matrix's condition number is about
+    /// n^2 M / m (1e-9 / eps ~ 4.5e6 leaves room for n^2 = 9e4 and the body's weak direction).
+    #[test]
+    fn sweep_rescales_minors_that_leave_the_range() {
+        let n = 300;
+        for (node_mass, length, body) in [(1e-7, 10.0, 1e-3), (1e7, 1e-3, 1e9)] {
+            let dirs: Vec<Vector3<f64>> = (0..n)
+                .map(|k| {
+                    let a = 0.05 * k as f64;
+                    Vector3::new(0.2 * a.sin(), 0.1 * a.cos(), -1.0).normalize() * length
+                })
+                .collect();
+            let inv_mass: Vec<f64> = std::iter::once(0.0)
+                .chain((1..=n).map(|i| if i == n { 1.0 / body } else { 1.0 / node_mass }))
+                .collect();
+            let mut a = DMatrix::<f64>::zeros(n, n);
+            for k in 0..n {
+                a[(k, k)] = dirs[k].norm_squared() * (inv_mass[k + 1] + inv_mass[k]);
+                if k + 1 < n {
+                    let off = -dirs[k].dot(&dirs[k + 1]) * inv_mass[k + 1];
+                    a[(k, k + 1)] = off;
+                    a[(k + 1, k)] = off;
+                }
+            }
+            let b = DVector::from_fn(n, |k, _| (k as f64 * 0.7).cos() * a[(k, k)]);
+            let dense = a.clone().lu().solve(&b).unwrap();
+            let mut x: Vec<f64> = b.iter().copied().collect();
+            LinkSolver::new(n).solve(&dirs, &inv_mass, &mut x);
+            for k in 0..n {
+                assert!(
+                    (x[k] - dense[k]).abs() < 1e-9 * dense.amax(),
+                    "mass {node_mass}, link {k}: {} vs {}",
+                    x[k],
+                    dense[k]
+                );
+            }
         }
     }
 }
