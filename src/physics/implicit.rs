@@ -364,40 +364,35 @@ impl<const D: usize> Linearization<D> {
         let n = self.links();
         let beta = self.beta;
         let get = |flat: &[f64], i: usize| Vector::<D>::from_column_slice(&flat[D * i..D * i + D]);
-        // Right-hand sides of the link row and the node rows; link i's stiffness term
-        // K_i (r_i - r_(i-1)) enters node rows i-1 and i, so it is computed once.
-        let mut prev_r = Vector::<D>::zeros();
-        let mut prev_v = Vector::<D>::zeros();
-        let mut k_dr = self.links[0].stiffness * get(pos, 0) * beta;
-        for i in 0..n {
-            let (r, v) = (get(pos, i), get(vel, i));
-            let link = &self.links[i];
-            let s = link.d.dot(&(v - prev_v)) - beta * link.da.dot(&(r - prev_r));
-            let mut node = v * self.mass[i] - k_dr;
-            if i + 1 < n {
-                let next = &self.links[i + 1];
-                k_dr = next.stiffness * (get(pos, i + 1) - r) * beta;
-                node += k_dr;
-            }
-            self.q[i] = (s, node);
-            prev_r = r;
-            prev_v = v;
-        }
         // Elimination from the body up: q_i = inv_i (y_i - U_i q_(i+1)). U_i = [[0, 0], [b, k]]
         // acts on the node rows only (its link row is zero, so the link row's y is kept).
+        // Each index's right-hand side y_i (link row s, node rows) is formed in the same pass,
+        // off the elimination's serial chain: link i's stiffness term K_i (r_i - r_(i-1))
+        // enters node rows i-1 and i, so it is carried from one index to the next.
         let mut below: Option<Vector<D>> = None;
         let mut below_s = 0.0;
-        for (q, (inv, upper)) in self
-            .q
-            .iter_mut()
-            .zip(self.inv.iter().zip(&self.upper))
-            .rev()
-        {
-            let (ys, mut yv) = *q;
+        let mut k_dr_below = Vector::<D>::zeros();
+        for i in (0..n).rev() {
+            let (r, v) = (get(pos, i), get(vel, i));
+            let (prev_r, prev_v) = if i > 0 {
+                (get(pos, i - 1), get(vel, i - 1))
+            } else {
+                (Vector::<D>::zeros(), Vector::<D>::zeros())
+            };
+            let link = &self.links[i];
+            let ys = link.d.dot(&(v - prev_v)) - beta * link.da.dot(&(r - prev_r));
+            let k_dr = link.stiffness * (r - prev_r) * beta;
+            let mut yv = v * self.mass[i] - k_dr;
+            if i + 1 < n {
+                yv += k_dr_below;
+            }
+            k_dr_below = k_dr;
             if let Some(qv) = below {
+                let upper = &self.upper[i];
                 yv -= upper.b * below_s + upper.k * qv;
             }
-            *q = inv.apply(ys, &yv);
+            let q = self.inv[i].apply(ys, &yv);
+            self.q[i] = q;
             below_s = q.0;
             below = Some(q.1);
         }
