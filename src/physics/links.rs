@@ -151,6 +151,39 @@ mod tests {
     use super::*;
     use nalgebra::{DMatrix, DVector, Vector3};
 
+    /// Solves the link system of `dirs` and `inv_mass` for the right-hand side `rhs(k, A_kk)`
+    /// with [`LinkSolver::solve`] and with a dense LU solve of the assembled matrix, and asserts
+    /// they agree to `bound` times the solution's size.
+    fn assert_matches_dense(
+        dirs: &[Vector3<f64>],
+        inv_mass: &[f64],
+        rhs: impl Fn(usize, f64) -> f64,
+        bound: f64,
+    ) {
+        let n = dirs.len();
+        let mut a = DMatrix::<f64>::zeros(n, n);
+        for k in 0..n {
+            a[(k, k)] = dirs[k].norm_squared() * (inv_mass[k + 1] + inv_mass[k]);
+            if k + 1 < n {
+                let off = -dirs[k].dot(&dirs[k + 1]) * inv_mass[k + 1];
+                a[(k, k + 1)] = off;
+                a[(k + 1, k)] = off;
+            }
+        }
+        let b = DVector::from_fn(n, |k, _| rhs(k, a[(k, k)]));
+        let dense = a.lu().solve(&b).unwrap();
+        let mut x: Vec<f64> = b.iter().copied().collect();
+        LinkSolver::new(n).solve(dirs, inv_mass, &mut x);
+        for k in 0..n {
+            assert!(
+                (x[k] - dense[k]).abs() < bound * dense.amax(),
+                "link {k} of {n}: {} vs {}",
+                x[k],
+                dense[k]
+            );
+        }
+    }
+
     /// The Thomas solution equals a dense LU solution of the same matrix.
     #[test]
     fn thomas_matches_dense_solve() {
@@ -164,27 +197,7 @@ mod tests {
         let inv_mass: Vec<f64> = std::iter::once(0.0)
             .chain((1..=n).map(|i| 1.0 / (0.5 + i as f64)))
             .collect();
-        let mut a = DMatrix::<f64>::zeros(n, n);
-        for k in 0..n {
-            a[(k, k)] = dirs[k].norm_squared() * (inv_mass[k + 1] + inv_mass[k]);
-            if k + 1 < n {
-                let off = -dirs[k].dot(&dirs[k + 1]) * inv_mass[k + 1];
-                a[(k, k + 1)] = off;
-                a[(k + 1, k)] = off;
-            }
-        }
-        let b = DVector::from_fn(n, |k, _| (k as f64 * 1.3).sin() + 0.5);
-        let dense = a.lu().solve(&b).unwrap();
-        let mut x: Vec<f64> = b.iter().copied().collect();
-        LinkSolver::new(n).solve(&dirs, &inv_mass, &mut x);
-        for k in 0..n {
-            assert!(
-                (x[k] - dense[k]).abs() < 1e-12 * dense.amax(),
-                "{k}: {} vs {}",
-                x[k],
-                dense[k]
-            );
-        }
+        assert_matches_dense(&dirs, &inv_mass, |k, _| (k as f64 * 1.3).sin() + 0.5, 1e-12);
     }
 
     /// Leading minors that would overflow (light nodes on long links: each pivot ~1e9) or
@@ -205,27 +218,12 @@ mod tests {
             let inv_mass: Vec<f64> = std::iter::once(0.0)
                 .chain((1..=n).map(|i| if i == n { 1.0 / body } else { 1.0 / node_mass }))
                 .collect();
-            let mut a = DMatrix::<f64>::zeros(n, n);
-            for k in 0..n {
-                a[(k, k)] = dirs[k].norm_squared() * (inv_mass[k + 1] + inv_mass[k]);
-                if k + 1 < n {
-                    let off = -dirs[k].dot(&dirs[k + 1]) * inv_mass[k + 1];
-                    a[(k, k + 1)] = off;
-                    a[(k + 1, k)] = off;
-                }
-            }
-            let b = DVector::from_fn(n, |k, _| (k as f64 * 0.7).cos() * a[(k, k)]);
-            let dense = a.clone().lu().solve(&b).unwrap();
-            let mut x: Vec<f64> = b.iter().copied().collect();
-            LinkSolver::new(n).solve(&dirs, &inv_mass, &mut x);
-            for k in 0..n {
-                assert!(
-                    (x[k] - dense[k]).abs() < 1e-9 * dense.amax(),
-                    "mass {node_mass}, link {k}: {} vs {}",
-                    x[k],
-                    dense[k]
-                );
-            }
+            assert_matches_dense(
+                &dirs,
+                &inv_mass,
+                |k, akk| (k as f64 * 0.7).cos() * akk,
+                1e-9,
+            );
         }
     }
 }
