@@ -74,7 +74,8 @@ impl LinkSolver {
     /// z_k = x_k P_k = rhs_k P_(k-1) - lower_k z_(k-1): both serial chains are a multiply and
     /// a subtraction per link, and the one division per link (1 / P_k) hangs off them. The
     /// classic sweep, piv_k = diag_k - lower_k c_(k-1) with c_(k-1) = upper_(k-1) /
-    /// piv_(k-1), holds a division in its chain and took twice as long (issue 13). The minors
+    /// piv_(k-1), holds a division in its chain (issue 13: the projection's solves then took
+    /// about a tenth longer, the back substitution's own chain being the rest). The minors
     /// are positive (the matrix is positive definite) and are kept within 2^+-500 by exact
     /// powers of two, which leave every ratio unchanged.
     fn forward<const D: usize>(
