@@ -106,6 +106,8 @@ struct Workspace<const D: usize> {
     force: Vec<Vector<D>>,
     /// Air density at each node 0..=n, kg/m^3.
     rho: Vec<f64>,
+    /// Half the air load of each segment, N (see [`DragLaw::half_loads`]).
+    half: Vec<Vector<D>>,
     /// The ISA density series the last evaluation used (see [`isa_densities`]).
     series: DensitySeries,
     /// Link tensions T_1..T_n, N (negative: the rigid link pushes).
@@ -132,6 +134,7 @@ impl<const D: usize> Workspace<D> {
             e: vec![Vector::zeros(); n],
             force: vec![Vector::zeros(); n + 1],
             rho: vec![0.0; n + 1],
+            half: vec![Vector::zeros(); n],
             series: DensitySeries::default(),
             tension: vec![0.0; n],
             axial: vec![0.0; n],
@@ -162,10 +165,8 @@ struct UpNode {
     f_along: f64,
     /// across . f_across / m_k - c_k, m/s^2: the bias tension's own part per unit axial mass.
     bias_rate: f64,
-    /// A_k / (m_k + A_(k+1)), dimensionless.
-    share: f64,
-    /// 1 / (m_k + A_(k+1)), 1/kg.
-    inv_sum: f64,
+    /// |across|^2 / m_k, 1/kg.
+    across_m: f64,
     /// The tension of the link below, T_(k+1) = tension_base + tension_rate T_k: its part in N.
     tension_base: f64,
     /// Its rate, dimensionless.
@@ -206,6 +207,51 @@ impl<const D: usize> ArticulatedNode<D> {
             f_along,
             f_across: f - child * f_along,
         }
+    }
+}
+
+/// The part of the articulated-body recursion up the chain that each node computes on its
+/// own, for the free nodes above the body: node i + 1 with its link `e[i]` and child link
+/// `e[i + 1]`, its force `force[i]` (N), inverse mass `inv_mass[i]` (1/kg) and constraint
+/// term `c[i]` (m/s^2) gives `up[i]`'s cos, f_along, bias_rate and across_m, its acceleration
+/// part f_across / m (into `acc`, flat) and its across_rate. Inside the serial chain's loop
+/// this work made each iteration too long for the processor to overlap the next with it;
+/// on its own the evaluation took 35 instead of 37 ns per node (`evaluate_loop`). Blocks of
+/// nodes side by side, as the segment loads have, were slower here (37.5 ns): gathering the
+/// directions and forces into lanes cost more than the packed arithmetic saved.
+fn split_nodes<const D: usize>(
+    e: &[Vector<D>],
+    force: &[Vector<D>],
+    inv_mass: &[f64],
+    c: &[f64],
+    up: &mut [UpNode],
+    acc: &mut [f64],
+    across_rate: &mut [Vector<D>],
+) {
+    let count = up.len();
+    assert!(
+        e.len() == count + 1
+            && force.len() == count
+            && inv_mass.len() == count
+            && c.len() == count
+            && acc.len() == D * count
+            && across_rate.len() == count
+    );
+    for i in 0..count {
+        let ArticulatedNode {
+            cos,
+            across,
+            f_along,
+            f_across,
+        } = ArticulatedNode::new(&e[i], &e[i + 1], &force[i]);
+        let inv_m = inv_mass[i];
+        let node = &mut up[i];
+        node.cos = cos;
+        node.f_along = f_along;
+        node.across_m = across.norm_squared() * inv_m;
+        node.bias_rate = across.dot(&f_across) * inv_m - c[i];
+        acc[D * i..D * i + D].copy_from_slice((f_across * inv_m).as_slice());
+        across_rate[i] = across * inv_m;
     }
 }
 
@@ -497,34 +543,27 @@ impl<const D: usize> Chain<D> {
                 &mut self.ws.series,
             );
         }
-        let mut v_prev = att.velocity;
-        if law.is_zero() {
-            v_prev = node::<D>(vel, n - 1);
-        } else {
+        if !law.is_zero() {
             // Each segment's load goes half to either end node: node k gets its weight, then
             // half of segment k-1's load, then half of segment k's, in that order.
-            let Workspace { e, force, rho, .. } = &mut self.ws;
+            let Workspace {
+                e,
+                force,
+                rho,
+                half,
+                ..
+            } = &mut self.ws;
+            law.half_loads(wind, &att.velocity, vel, e, rho, &self.lengths, half);
             let mut pending = g * self.mass[0];
-            for ((((f_k, m_next), (v, ek)), rho_k), l) in force[..n]
-                .iter_mut()
-                .zip(&self.mass[1..])
-                .zip(vel.chunks_exact(D).zip(e.iter()))
-                .zip(rho.windows(2))
-                .zip(&self.lengths)
-            {
-                let v_next = Vector::<D>::from_column_slice(v);
-                let rho = 0.5 * (rho_k[0] + rho_k[1]);
-                let v_rel = wind - (v_prev + v_next) * 0.5;
-                // Halving rho l is exact: the same bits as halving the load.
-                let half = law.segment(ek, &v_rel, rho * l * 0.5);
-                *f_k = pending + half;
-                pending = g * *m_next + half;
-                v_prev = v_next;
+            for ((f_k, m_next), h) in force[..n].iter_mut().zip(&self.mass[1..]).zip(half.iter()) {
+                *f_k = pending + h;
+                pending = g * *m_next + h;
             }
             force[n] = pending;
         }
         if p.body_cd_area != 0.0 {
-            self.ws.force[n] += body_drag(&(wind - v_prev), self.ws.rho[n], p.body_cd_area);
+            let v_body = node::<D>(vel, n - 1);
+            self.ws.force[n] += body_drag(&(wind - v_body), self.ws.rho[n], p.body_cd_area);
         }
     }
 
@@ -557,9 +596,11 @@ impl<const D: usize> Chain<D> {
     /// split along and across e_(i+1): x_across / m_i + e_(i+1) x_along / (m_i + A_(i+1)).
     ///
     /// Both passes are serial chains, so each is kept down to the scalars that must be
-    /// serial. Up, A_(i+1) is carried as a fraction whose next numerator and denominator
-    /// take multiply-adds only; its divisions, and everything else per node, hang off that
-    /// chain, and B_i follows in a pass of its own (one multiply-add each). Down,
+    /// serial. Up, what each node computes on its own (the split of its link and force along
+    /// and across the child link) comes first in a pass of its own ([`split_nodes`]: a short
+    /// loop whose iterations the processor overlaps); then A_(i+1) is carried as a fraction
+    /// whose next numerator and denominator take multiply-adds only, with its divisions hanging
+    /// off that chain and B_i (one multiply-add each) a second chain in the same loop. Down,
     /// e_i . a_(i-1) is the along part of a_(i-1) alone (the rest lies across e_i), affine in
     /// T_(i-1), so T_i = beta_i + delta_i T_(i-1) is a scalar recurrence and each node's
     /// acceleration is computed from its tension beside it.
@@ -627,65 +668,52 @@ impl<const D: usize> Chain<D> {
         // chain (den at least by the factor |across|^2 + cos^2 = 1, as t >= m_k den), and
         // dividing by a power of two past RESCALE keeps them finite without changing a bit
         // of their ratios.
+        split_nodes(
+            e,
+            &force[1..n],
+            &self.inv_mass[1..n],
+            &tension[..last],
+            &mut up[..last],
+            &mut acc[..D * last],
+            &mut across_rate[..last],
+        );
+        // With the fraction, in the same loop (a second serial chain beside it):
+        // B_k = A_k (across . f_across / m_k - c_k) + cos A_k (f_along + B_(k+1)) / sum. The
+        // child's bias tension acts along e_(k+1) only, so it never enters the across part
+        // (no cancellation of the large axial forces there).
         let (mut num, mut den) = (m, 1.0);
-        for (((((up, ek), (f, (m, inv_m))), (c, acc_k)), rate), a) in up[..last]
+        let (mut b, mut a_next) = (bias[last], axial[last]);
+        for ((((up, m), a), bk), rate) in up[..last]
             .iter_mut()
-            .zip(e.windows(2))
-            .zip(
-                force[1..n]
-                    .iter()
-                    .zip(self.mass[1..n].iter().zip(&self.inv_mass[1..n])),
-            )
-            .zip(tension[..last].iter().zip(acc.chunks_exact_mut(D)))
-            .zip(across_rate[..last].iter_mut())
+            .zip(&self.mass[1..n])
             .zip(axial[..last].iter_mut())
+            .zip(bias[..last].iter_mut())
+            .zip(along_rate[..last].iter_mut())
             .rev()
         {
-            let ArticulatedNode {
-                cos,
-                across,
-                f_along,
-                f_across,
-            } = ArticulatedNode::new(&ek[0], &ek[1], f);
-            let across_m = across.norm_squared() * inv_m;
-            up.cos = cos;
-            up.f_along = f_along;
-            up.bias_rate = across.dot(&f_across) * inv_m - c;
-            acc_k.copy_from_slice((f_across * *inv_m).as_slice());
-            *rate = across * *inv_m;
+            let cos = up.cos;
             let t = m * den + num;
-            let den_next = across_m * t + cos * cos * den;
+            let den_next = up.across_m * t + cos * cos * den;
             // 1 / den_next and 1 / t from one division.
             let r = 1.0 / (den_next * t);
             let inv_den = t * r;
-            *a = t * inv_den;
-            up.share = den * inv_den;
-            up.inv_sum = den * den_next * r;
+            let a_k = t * inv_den;
+            let share = den * inv_den;
+            let inv_sum = den * den_next * r;
             (num, den) = (t, den_next);
             if den > RESCALE {
                 (num, den) = rescaled(num, den);
             }
-        }
-        // B_k = A_k (across . f_across / m_k - c_k) + cos A_k (f_along + B_(k+1)) / sum. The
-        // child's bias tension acts along e_(k+1) only, so it never enters the across part
-        // (no cancellation of the large axial forces there).
-        let (mut b, mut a_next) = (bias[last], axial[last]);
-        for (((up, bk), a), rate) in up[..last]
-            .iter_mut()
-            .zip(bias[..last].iter_mut())
-            .zip(&axial[..last])
-            .zip(along_rate[..last].iter_mut())
-            .rev()
-        {
             let pull = up.f_along + b;
-            let [p, r] = [pull * up.inv_sum, up.cos * up.inv_sum];
+            let [p, r] = [pull * inv_sum, cos * inv_sum];
             *rate = [p, r];
             // T_(k+1) = B_(k+1) - A_(k+1) (p - r T_k) (see below), as base and rate.
             up.tension_base = b - a_next * p;
             up.tension_rate = a_next * r;
-            b = a * up.bias_rate + up.cos * up.share * pull;
+            b = a_k * up.bias_rate + cos * share * pull;
             *bk = b;
-            a_next = *a;
+            *a = a_k;
+            a_next = a_k;
         }
         // Down the chain: link k+1 sees its upper node's acceleration along e_(k+1), which is
         // p - r T_k (the node's other parts lie across e_(k+1)), so the serial chain is the

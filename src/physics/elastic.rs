@@ -80,6 +80,8 @@ struct Workspace<const D: usize> {
     force: Vec<Vector<D>>,
     /// Air density at nodes 0..=n, kg/m^3.
     rho: Vec<f64>,
+    /// Half the air load of each segment, N (see [`DragLaw::half_loads`]).
+    half: Vec<Vector<D>>,
     /// The ISA density series the last evaluation used (see [`isa_densities`]).
     series: DensitySeries,
     /// Position Jacobian G of each segment's pull S = T e, N/m.
@@ -107,6 +109,7 @@ impl<const D: usize> Workspace<D> {
             active: vec![false; n],
             force: vec![Vector::zeros(); n + 1],
             rho: vec![0.0; n + 1],
+            half: vec![Vector::zeros(); n],
             series: DensitySeries::default(),
             g: zeros.clone(),
             h: zeros.clone(),
@@ -286,20 +289,26 @@ impl<const D: usize> ElasticChain<D> {
                 );
             }
             let law = DragLaw::of(&p);
-            let mut v_prev = att.velocity;
-            for k in 0..n {
-                let v_next = node::<D>(vel, k);
-                if !law.is_zero() {
-                    let rho = 0.5 * (self.ws.rho[k] + self.ws.rho[k + 1]);
-                    let v_rel = wind - (v_prev + v_next) * 0.5;
-                    let f = law.segment(&self.ws.e[k], &v_rel, rho * self.ws.len[k]);
-                    self.ws.force[k] += f * 0.5;
-                    self.ws.force[k + 1] += f * 0.5;
+            if !law.is_zero() {
+                // Half of each segment's load to either end node (at the stretched length).
+                let ws = &mut self.ws;
+                law.half_loads(
+                    wind,
+                    &att.velocity,
+                    vel,
+                    &ws.e,
+                    &ws.rho,
+                    &ws.len,
+                    &mut ws.half,
+                );
+                for (k, h) in ws.half.iter().enumerate() {
+                    ws.force[k] += h;
+                    ws.force[k + 1] += h;
                 }
-                v_prev = v_next;
             }
             if p.body_cd_area != 0.0 {
-                self.ws.force[n] += body_drag(&(wind - v_prev), self.ws.rho[n], p.body_cd_area);
+                let v_body = node::<D>(vel, n - 1);
+                self.ws.force[n] += body_drag(&(wind - v_body), self.ws.rho[n], p.body_cd_area);
             }
         }
         if self.top_rate > 0.0 {

@@ -75,6 +75,104 @@ impl DragLaw {
     }
 }
 
+/// Segments [`DragLaw::half_loads`] evaluates side by side: independent chains that the
+/// processor overlaps and packs two to a vector register (one segment's load is a chain of
+/// about twenty dependent operations through a square root, and one segment at a time left
+/// the processor waiting on it).
+const SEGMENT_LANES: usize = 4;
+
+impl DragLaw {
+    /// Half the air load (N) of each segment of a chain into `half`: segment k runs from node
+    /// k to node k + 1 (node 0 the attachment, of velocity `v_top`; `vel` the free nodes',
+    /// flat, D per node, m/s) along the unit `e[k]`, its load [`DragLaw::segment`] at the
+    /// mean velocity and density of its end nodes (`rho` at nodes 0..=n, kg/m^3; `lengths`
+    /// in m).
+    ///
+    /// The same operations in the same order as [`DragLaw::segment`] per segment, so the same
+    /// bits: only blocks of [`SEGMENT_LANES`] segments go side by side.
+    #[allow(clippy::too_many_arguments)]
+    pub fn half_loads<const D: usize>(
+        &self,
+        wind: &Vector<D>,
+        v_top: &Vector<D>,
+        vel: &[f64],
+        e: &[Vector<D>],
+        rho: &[f64],
+        lengths: &[f64],
+        half: &mut [Vector<D>],
+    ) {
+        const L: usize = SEGMENT_LANES;
+        let n = half.len();
+        assert!(vel.len() == D * n && e.len() == n && rho.len() == n + 1 && lengths.len() == n);
+        let one = |k: usize, v_prev: &Vector<D>| {
+            let v_next = Vector::<D>::from_column_slice(&vel[D * k..D * k + D]);
+            let rho_l = 0.5 * (rho[k] + rho[k + 1]) * lengths[k] * 0.5;
+            self.segment(&e[k], &(wind - (v_prev + v_next) * 0.5), rho_l)
+        };
+        if n == 0 {
+            return;
+        }
+        half[0] = one(0, v_top);
+        let mut k0 = 1;
+        while k0 + L <= n {
+            // Velocities of nodes k0..=k0 + L (chunks k0 - 1..k0 + L), densities likewise.
+            let v = &vel[D * (k0 - 1)..D * (k0 + L)];
+            let r = &rho[k0..k0 + L + 1];
+            let (ek, lk) = (&e[k0..k0 + L], &lengths[k0..k0 + L]);
+            let mut vr = [[0.0; L]; D];
+            let mut ec = [[0.0; L]; D];
+            let mut rho_l = [0.0; L];
+            for j in 0..L {
+                for c in 0..D {
+                    vr[c][j] = wind[c] - (v[D * j + c] + v[D * (j + 1) + c]) * 0.5;
+                    ec[c][j] = ek[j][c];
+                }
+                rho_l[j] = 0.5 * (r[j] + r[j + 1]) * lk[j] * 0.5;
+            }
+            // v_t = v_rel . e, v_n = v_rel - v_t e, in nalgebra's order of the sums.
+            let mut vt = [0.0; L];
+            for j in 0..L {
+                vt[j] = vr[0][j] * ec[0][j];
+            }
+            for c in 1..D {
+                for j in 0..L {
+                    vt[j] += vr[c][j] * ec[c][j];
+                }
+            }
+            let mut vn = [[0.0; L]; D];
+            for c in 0..D {
+                for j in 0..L {
+                    vn[c][j] = vr[c][j] - ec[c][j] * vt[j];
+                }
+            }
+            let mut sq = [0.0; L];
+            for j in 0..L {
+                sq[j] = vn[0][j] * vn[0][j];
+            }
+            for row in &vn[1..] {
+                for j in 0..L {
+                    sq[j] += row[j] * row[j];
+                }
+            }
+            let (mut across, mut along) = ([0.0; L], [0.0; L]);
+            for j in 0..L {
+                across[j] = self.kn * sq[j].sqrt();
+                along[j] = self.kt * vt[j].abs() * vt[j];
+            }
+            for (j, h) in half[k0..k0 + L].iter_mut().enumerate() {
+                for c in 0..D {
+                    h[c] = (vn[c][j] * across[j] + ec[c][j] * along[j]) * rho_l[j];
+                }
+            }
+            k0 += L;
+        }
+        for k in k0..n {
+            let v_prev = Vector::<D>::from_column_slice(&vel[D * (k - 1)..D * k]);
+            half[k] = one(k, &v_prev);
+        }
+    }
+}
+
 /// Drag on the end body in the relative air velocity `v_rel` (m/s), N, for density `rho`
 /// (kg/m^3) and drag area `cd_area` (m^2).
 #[inline]
@@ -102,6 +200,46 @@ pub fn body_drag_derivative<const D: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The blocked loads are the per-segment law to the bit, for chains that fill whole
+    /// blocks, leave a tail, or are shorter than one block, planar and spatial.
+    #[test]
+    fn half_loads_match_the_segment_law_bit_for_bit() {
+        fn check<const D: usize>(n: usize) {
+            let law = DragLaw {
+                kn: 0.0018,
+                kt: 4.7e-5,
+            };
+            let wave = |k: usize, c: usize| ((k * 7 + c * 3) as f64 * 0.37).sin();
+            let wind = Vector::<D>::from_fn(|c, _| 5.0 - c as f64);
+            let v_top = Vector::<D>::from_fn(|c, _| 0.3 * wave(0, c));
+            let vel: Vec<f64> = (0..D * n).map(|i| 2.0 * wave(i / D + 1, i % D)).collect();
+            let e: Vec<Vector<D>> = (0..n)
+                .map(|k| Vector::<D>::from_fn(|c, _| wave(k, c) - 0.5).normalize())
+                .collect();
+            let rho: Vec<f64> = (0..=n).map(|k| 1.0 - 0.01 * k as f64).collect();
+            let lengths: Vec<f64> = (0..n).map(|k| 0.5 + 0.1 * wave(k, 2)).collect();
+            let mut half = vec![Vector::<D>::zeros(); n];
+            law.half_loads(&wind, &v_top, &vel, &e, &rho, &lengths, &mut half);
+            for k in 0..n {
+                let v_prev = match k {
+                    0 => v_top,
+                    _ => Vector::<D>::from_column_slice(&vel[D * (k - 1)..D * k]),
+                };
+                let v_next = Vector::<D>::from_column_slice(&vel[D * k..D * k + D]);
+                let v_rel = wind - (v_prev + v_next) * 0.5;
+                let rho_l = 0.5 * (rho[k] + rho[k + 1]) * lengths[k] * 0.5;
+                let want = law.segment(&e[k], &v_rel, rho_l);
+                for c in 0..D {
+                    assert_eq!(half[k][c].to_bits(), want[c].to_bits(), "n {n} k {k} c {c}");
+                }
+            }
+        }
+        for n in [1, 2, 4, 5, 8, 9, 11, 100] {
+            check::<2>(n);
+            check::<3>(n);
+        }
+    }
 
     /// The derivatives against central differences of the loads (a cross-flow with an axial part).
     #[test]
