@@ -7,7 +7,8 @@
 //! - `TIME=1 target/release/examples/evaluate_loop 1000 300`: the fastest of 300 batches
 //!   of evaluations, ns per node (the minimum is what another process's load disturbs least).
 //!
-//! Arguments: segments (1000) and evaluations or batches (100).
+//! Arguments: segments (1000) and evaluations or batches (100); `PLANAR=1` runs the planar
+//! chain (the paper's hover is planar).
 
 use tether::params::{AtmosphereKind, Parameters};
 use tether::physics::chain::{Attachment, Chain, Vector};
@@ -17,20 +18,30 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let n: usize = args.get(1).map_or(1000, |s| s.parse().unwrap());
     let reps: usize = args.get(2).map_or(100, |s| s.parse().unwrap());
+    if std::env::var("PLANAR").is_ok() {
+        run::<2>(n, reps);
+    } else {
+        run::<3>(n, reps);
+    }
+}
+
+fn run<const D: usize>(n: usize, reps: usize) {
     let p = Parameters {
         segments: n as i32,
         atmosphere: AtmosphereKind::Isa,
         ..Parameters::default()
     };
-    let mut chain = Chain::<3>::new(p.chain_properties(), vec![p.length / n as f64; n]);
-    let att = Attachment::at_rest(Vector::<3>::new(0.0, 0.0, 3000.0));
-    let wind = Vector::<3>::new(5.0, 0.0, 0.0);
-    let (mut pos, mut vel) = (vec![0.0; 3 * n], vec![0.0; 3 * n]);
+    let mut chain = Chain::<D>::new(p.chain_properties(), vec![p.length / n as f64; n]);
+    let att = Attachment::at_rest(Vector::<D>::from_fn(
+        |c, _| if c == D - 1 { 3000.0 } else { 0.0 },
+    ));
+    let wind = Vector::<D>::from_fn(|c, _| if c == 0 { 5.0 } else { 0.0 });
+    let (mut pos, mut vel) = (vec![0.0; D * n], vec![0.0; D * n]);
     equilibrium::solve(&chain, &att, &wind, &mut pos, &mut vel).unwrap();
     for (k, v) in vel.iter_mut().enumerate() {
         *v += 0.1 * ((k as f64) * 0.7).sin();
     }
-    let mut acc = vec![0.0; 3 * n];
+    let mut acc = vec![0.0; D * n];
     let mut evaluate = |acc: &mut [f64]| {
         chain.evaluate(
             &att,
@@ -56,7 +67,7 @@ fn main() {
     }
     for _ in 0..reps {
         evaluate(&mut acc);
-        s += acc[3 * n - 1];
+        s += acc[D * n - 1];
     }
     println!("{s:e} {:e}", chain.tensions()[0]);
 }
