@@ -178,12 +178,16 @@ fn scenes() -> Vec<(&'static str, u64)> {
 /// pivots as ratios of leading minors and the evaluation to multiply by 1 / l_k and to take
 /// 1 / den and 1 / t of its recursion from one division (issue 13), which changed these
 /// scenes by round-off only: against the numbers before, every output and node coordinate at
-/// most 1.5e-10 (m, m/s or N) or 1.2e-10 relative, with the same evaluation counts.
+/// most 1.5e-10 (m, m/s or N) or 1.2e-10 relative, with the same evaluation counts; and
+/// again when the bound on the fastest mode began to multiply by reciprocal lengths and
+/// masses (issue 13; the bound caps the explicit steps, so their sizes moved by an ulp):
+/// "payout splits" alone changed, every number at most 1.9e-11 or 5.5e-13 relative, with the
+/// same evaluation counts.
 const RECORDED: &[(&str, u64)] = &[
     ("spatial isa auto", 0x821eac9c82c446c3),
     ("planar constant explicit", 0x56576c2dd5622417),
     ("spatial implicit loose hanging", 0xfe139235627089de),
-    ("payout splits", 0x9c81369eab2301de),
+    ("payout splits", 0x09fb86493207234d),
     ("reel-in merges", 0xe2a3905273c5eb8b),
     ("input jump", 0x422f8fbdf6aa8821),
 ];

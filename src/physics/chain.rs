@@ -818,8 +818,24 @@ impl<const D: usize> Chain<D> {
     /// evaluation, rad/s: Gershgorin's bound on M^-1 K for the transverse stiffness
     /// K (T_k / l_k per link), omega^2 <= max_i 2 w_i (|T_i| / l_i + |T_(i+1)| / l_(i+1)).
     /// It is exact for a uniform chain (4 T / (m l)).
+    ///
+    /// The same bound as [`transverse_frequency`], multiplied by the chain's reciprocal
+    /// lengths and masses instead of divided (two divisions per node were 2 % of a step of
+    /// the paper's hover): a bound for the step size and the held linearization's range, so
+    /// its last bits do not matter.
     pub fn max_frequency(&self) -> f64 {
-        transverse_frequency(&self.ws.tension, &self.lengths, &self.mass)
+        let t = &self.ws.tension;
+        let mut worst: f64 = 0.0;
+        let mut above = t[0].abs() * self.inv_length[0];
+        for (i, w) in self.inv_mass.iter().enumerate().skip(1) {
+            let below = match t.get(i) {
+                Some(t_i) => t_i.abs() * self.inv_length[i],
+                None => 0.0,
+            };
+            worst = worst.max(2.0 * (above + below) * w);
+            above = below;
+        }
+        worst.sqrt()
     }
 
     /// Smallest link tension of the last evaluation, N.
