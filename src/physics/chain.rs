@@ -821,8 +821,8 @@ impl<const D: usize> Chain<D> {
     ///
     /// The same bound as [`transverse_frequency`], multiplied by the chain's reciprocal
     /// lengths and masses instead of divided (two divisions per node were 2 % of a step of
-    /// the paper's hover): a bound for the step size and the held linearization's range, so
-    /// its last bits do not matter.
+    /// the paper's hover). It is a bound for the explicit step and the held linearization's
+    /// range: its last bits move a capped step by an ulp, not the accuracy.
     pub fn max_frequency(&self) -> f64 {
         let t = &self.ws.tension;
         let mut worst: f64 = 0.0;
