@@ -274,21 +274,30 @@ pub fn lumped_mass(props: &ChainProperties, lengths: &[f64], i: usize) -> f64 {
 /// omega^2 <= max_i 2 (|T_i| / l_i + |T_(i+1)| / l_(i+1)) / m_i, from the segment tensions
 /// (N), lengths (m) and node masses m_0..m_n (kg). Exact for a uniform chain (4 T / (m l)).
 pub fn transverse_frequency(tensions: &[f64], lengths: &[f64], masses: &[f64]) -> f64 {
-    let n = tensions.len().min(lengths.len());
-    let stiffness = |i: usize| {
-        if i < n {
-            tensions[i].abs() / lengths[i]
-        } else {
-            0.0
-        }
-    };
-    // Each segment's stiffness is divided out once (it serves both its nodes); adding the
-    // 0 past the last segment leaves the sum's bits as they were.
+    let n = tensions
+        .len()
+        .min(lengths.len())
+        .min(masses.len().saturating_sub(1));
+    gershgorin_frequency(n, |k| tensions[k].abs() / lengths[k], |i, s| s / masses[i])
+}
+
+/// The bound of [`transverse_frequency`] for `n` segments, from each segment's transverse
+/// stiffness `stiffness(k)` (N/m, k < n) and `per_mass(i, s)`: s (N/m) over node i's mass
+/// (nodes 1..=n), so that a caller holding reciprocals can multiply by them.
+#[inline]
+fn gershgorin_frequency(
+    n: usize,
+    stiffness: impl Fn(usize) -> f64,
+    per_mass: impl Fn(usize, f64) -> f64,
+) -> f64 {
+    let k = |i: usize| if i < n { stiffness(i) } else { 0.0 };
+    // Each segment's stiffness is computed once (it serves both its nodes); adding the 0
+    // past the last segment leaves the sum's bits as they were.
     let mut worst: f64 = 0.0;
-    let mut above = stiffness(0);
-    for (i, &m) in masses.iter().enumerate().take(n + 1).skip(1) {
-        let below = stiffness(i);
-        worst = worst.max(2.0 * (above + below) / m);
+    let mut above = k(0);
+    for i in 1..=n {
+        let below = k(i);
+        worst = worst.max(per_mass(i, 2.0 * (above + below)));
         above = below;
     }
     worst.sqrt()
@@ -824,18 +833,8 @@ impl<const D: usize> Chain<D> {
     /// the paper's hover). It is a bound for the explicit step and the held linearization's
     /// range: its last bits move a capped step by an ulp, not the accuracy.
     pub fn max_frequency(&self) -> f64 {
-        let t = &self.ws.tension;
-        let mut worst: f64 = 0.0;
-        let mut above = t[0].abs() * self.inv_length[0];
-        for (i, w) in self.inv_mass.iter().enumerate().skip(1) {
-            let below = match t.get(i) {
-                Some(t_i) => t_i.abs() * self.inv_length[i],
-                None => 0.0,
-            };
-            worst = worst.max(2.0 * (above + below) * w);
-            above = below;
-        }
-        worst.sqrt()
+        let (t, il, w) = (&self.ws.tension, &self.inv_length, &self.inv_mass);
+        gershgorin_frequency(self.links(), |k| t[k].abs() * il[k], |i, s| s * w[i])
     }
 
     /// Smallest link tension of the last evaluation, N.
