@@ -362,6 +362,9 @@ impl<const D: usize> Linearization<D> {
     /// (flat, D n each), with the factorization of the last [`Linearization::factor`].
     pub fn solve(&mut self, pos: &mut [f64], vel: &mut [f64]) {
         let n = self.links();
+        if n == 0 {
+            return;
+        }
         let beta = self.beta;
         let get = |flat: &[f64], i: usize| Vector::<D>::from_column_slice(&flat[D * i..D * i + D]);
         // Elimination from the body up: q_i = inv_i (y_i - U_i q_(i+1)). U_i = [[0, 0], [b, k]]
@@ -372,13 +375,16 @@ impl<const D: usize> Linearization<D> {
         let mut below: Option<Vector<D>> = None;
         let mut below_s = 0.0;
         let mut k_dr_below = Vector::<D>::zeros();
+        // Node i's position and velocity, read as the previous index's node i - 1.
+        let mut here = (get(pos, n - 1), get(vel, n - 1));
         for i in (0..n).rev() {
-            let (r, v) = (get(pos, i), get(vel, i));
+            let (r, v) = here;
             let (prev_r, prev_v) = if i > 0 {
                 (get(pos, i - 1), get(vel, i - 1))
             } else {
                 (Vector::<D>::zeros(), Vector::<D>::zeros())
             };
+            here = (prev_r, prev_v);
             let link = &self.links[i];
             let ys = link.d.dot(&(v - prev_v)) - beta * link.da.dot(&(r - prev_r));
             let k_dr = link.stiffness * (r - prev_r) * beta;
