@@ -7,7 +7,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::ModelError;
 use crate::integrator::Stats;
-use crate::model::{self, SHAPE_POINTS, TetherModel};
+use crate::model::{self, Backup, SHAPE_POINTS, TetherModel};
 use crate::params::Parameters;
 use crate::payout::Winch;
 
@@ -27,19 +27,8 @@ pub struct Simulation {
     winch: Winch,
     /// Work of failed steps, whose model state was put back (not part of the FMU state).
     discarded: Stats,
-    /// The model's state at the start of the current step, encoded (a buffer kept between
-    /// steps, so saving it allocates nothing once it has grown).
-    backup: Scratch,
-}
-
-/// A buffer that is only scratch: a copy of the simulation (an FMU state) starts it empty.
-#[derive(Debug, Default)]
-struct Scratch(Vec<u8>);
-
-impl Clone for Scratch {
-    fn clone(&self) -> Self {
-        Scratch::default()
-    }
+    /// The model's state at the start of the current step (see [`Backup`]).
+    backup: Backup,
 }
 
 impl Simulation {
@@ -80,7 +69,7 @@ impl Simulation {
             shape: None,
             winch,
             discarded: Stats::default(),
-            backup: Scratch::default(),
+            backup: Backup::default(),
         })
     }
 
@@ -176,17 +165,14 @@ impl Simulation {
         let (t, tol, inputs) = (self.time, self.params.tolerance, self.inputs);
         let work = self.params.max_work.min(u64::MAX as f64) as u64;
         self.model.set_budget(self.params.max_steps as u64, work);
-        let mut saved = ByteWriter {
-            bytes: std::mem::take(&mut self.backup.0),
-        };
-        saved.bytes.clear();
-        self.model.encode(&mut saved);
-        self.backup.0 = saved.bytes;
+        self.model.save(&mut self.backup);
         let winch = self.winch.clone();
         let result = self.model.step(t, h, &inputs, rates, tol, &mut self.winch);
         if let Err(e) = result {
             let failed = self.model.stats();
-            match model::decode(&self.params, &mut ByteReader::new(&self.backup.0)) {
+            let saved = self.backup.joined();
+            self.backup.forget();
+            match model::decode(&self.params, &mut ByteReader::new(&saved)) {
                 Ok(model) => self.model = model,
                 Err(why) => {
                     return Err(ModelError::StepFailed {
@@ -277,7 +263,7 @@ impl Simulation {
             shape: None,
             winch,
             discarded: Stats::default(),
-            backup: Scratch::default(),
+            backup: Backup::default(),
         })
     }
 
@@ -343,5 +329,81 @@ impl Simulation {
     /// Kinetic plus potential energy of the free nodes, J.
     pub fn energy(&self) -> f64 {
         self.model.energy()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::SolverMethod;
+
+    /// Issue 13 (the backup keeps the held linearization while it does not change): before
+    /// every step the backup holds exactly the model's encoding at the step's start, through
+    /// implicit steps that hold their linearization, factor it again for a new step size or
+    /// capture it anew, and through the re-meshes of a paying-out winch (which replace the
+    /// chain's linearization storage, whose versions go on from the old one's); and a step
+    /// that fails returns to that state.
+    #[test]
+    fn backup_is_the_encoding_at_every_step() {
+        let params = Parameters {
+            segments: 6,
+            length: 30.0,
+            linear_density: 0.05,
+            body_mass: 5.0,
+            method: SolverMethod::Implicit,
+            tolerance: 1e-6,
+            ..Parameters::default()
+        };
+        let inputs = Inputs {
+            position: Vector3::new(0.0, 0.0, 3000.0),
+            velocity: Vector3::new(4.0, 0.0, 0.0),
+            ..Inputs::default()
+        };
+        let mut sim = Simulation::new(params, inputs, 0.0).unwrap();
+        let (mut kept, mut written, mut last) = (0, 0, 0);
+        for (i, h) in [0.1, 0.1, 0.1, 0.05, 0.05, 0.2, 0.1, 0.1, 0.1, 0.1]
+            .iter()
+            .cycle()
+            .take(80)
+            .enumerate()
+        {
+            if i == 30 {
+                sim.set_inputs(Inputs {
+                    winch_rate: 5.0,
+                    ..*sim.inputs()
+                });
+            }
+            let mut start = ByteWriter::default();
+            sim.model.encode(&mut start);
+            let before = sim.backup.version();
+            sim.step(*h).unwrap();
+            assert_eq!(sim.backup.joined(), start.bytes, "step {i}");
+            match (before, sim.backup.version()) {
+                (Some(a), Some(b)) if a == b => kept += 1,
+                _ => written += 1,
+            }
+            // Versions only increase, through re-meshes too: a version met again could be
+            // taken for the tail held.
+            let version = sim.backup.version().unwrap();
+            assert!(version >= last, "step {i}: version {version} after {last}");
+            last = version;
+        }
+        let (remeshes, _) = sim.remesh();
+        assert!(remeshes >= 3, "{remeshes} re-meshes");
+        assert!(
+            kept >= 10 && written >= 10,
+            "tail kept {kept}, written {written}"
+        );
+
+        // A step that runs out of work returns to the state saved before it.
+        let mut start = ByteWriter::default();
+        sim.model.encode(&mut start);
+        let time = sim.time();
+        sim.params.max_work = 1.0;
+        assert!(sim.step(0.1).is_err());
+        let mut after = ByteWriter::default();
+        sim.model.encode(&mut after);
+        assert_eq!(after.bytes, start.bytes);
+        assert_eq!(sim.time(), time);
     }
 }

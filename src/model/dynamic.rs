@@ -11,7 +11,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::io::{InputRates, Inputs, Motion, OutputRates, Outputs, attachment, embed, lift};
 use super::stepper::{Start, Stepper};
-use super::{SHAPE_POINTS, TetherModel, shape_fraction};
+use super::{Backup, SHAPE_POINTS, TetherModel, shape_fraction};
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::ModelError;
 use crate::integrator::{Linearized, Quadrand, Stats, System};
@@ -130,6 +130,12 @@ pub trait NodeModel<const D: usize>: Clone + std::fmt::Debug + Send + 'static {
     /// Reads back what [`NodeModel::encode_linearization`] wrote.
     fn decode_linearization(&mut self, _r: &mut ByteReader) -> Result<(), String> {
         Ok(())
+    }
+    /// A version of what [`NodeModel::encode_linearization`] writes, for a level that can
+    /// tell: it changes whenever those bytes could, and only increases over the level's
+    /// lifetime (the default, None, has the bytes written again at every save).
+    fn linearization_version(&self) -> Option<u64> {
+        None
     }
     /// Largest step (s) the explicit integrator may take from the last evaluation.
     fn max_step(&self) -> f64;
@@ -1080,7 +1086,15 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
 }
 
 impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
+    /// The state as a serialized FMU state holds it: [`Engine::encode_head`], then the held
+    /// linearization (last, so that a [`Backup`] can keep it while it does not change).
     fn encode(&self, w: &mut ByteWriter) {
+        self.encode_head(w);
+        self.chain.encode_linearization(w);
+    }
+
+    /// Everything [`Engine::encode`] writes but the held linearization.
+    fn encode_head(&self, w: &mut ByteWriter) {
         w.f64s(self.chain.lengths());
         w.f64(self.chain.top_rate());
         w.f64(self.chain.top_accel());
@@ -1088,7 +1102,6 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         w.f64(self.drift);
         self.anchor.encode(w);
         self.stepper.encode(w);
-        self.chain.encode_linearization(w);
         w.bool(self.end.held);
         if self.end.held {
             let e = &self.end;
@@ -1125,7 +1138,6 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         let drift = r.f64()?;
         let anchor = Anchor::decode(r)?;
         let stepper = Stepper::decode(params, r)?;
-        chain.decode_linearization(r)?;
         let mut end_slope = vec![0.0; 2 * D * n];
         let end = if !r.bool()? {
             EndPoint::none()
@@ -1170,6 +1182,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
         if !mean_force.iter().all(|x| x.is_finite()) {
             return Err("the mean top force must be finite".into());
         }
+        chain.decode_linearization(r)?;
         Ok(Engine {
             chain,
             scratch: y.clone(),
@@ -1237,6 +1250,13 @@ impl<const D: usize, C: NodeModel<D>> TetherModel for Engine<D, C> {
     }
     fn encode(&self, w: &mut ByteWriter) {
         Engine::encode(self, w)
+    }
+    fn save(&self, backup: &mut Backup) {
+        backup.save(
+            |w| self.encode_head(w),
+            self.chain.linearization_version(),
+            |w| self.chain.encode_linearization(w),
+        );
     }
     fn clone_box(&self) -> Box<dyn TetherModel> {
         Box::new(self.clone())

@@ -78,6 +78,11 @@ pub trait TetherModel: std::fmt::Debug + Send {
     fn energy(&self) -> f64;
     /// Appends the state to a serialized FMU state (read back by [`decode`]).
     fn encode(&self, w: &mut ByteWriter);
+    /// Saves the state into `backup`, which then holds what [`TetherModel::encode`] writes
+    /// (the default: all of it, every time).
+    fn save(&self, backup: &mut Backup) {
+        backup.save(|w| self.encode(w), None, |_| {});
+    }
     /// A boxed copy (FMU states hold copies).
     fn clone_box(&self) -> Box<dyn TetherModel>;
     /// Refuses, at initialization, a scene outside the level's validated envelope, naming the
@@ -89,6 +94,73 @@ pub trait TetherModel: std::fmt::Debug + Send {
         _winch: &Winch,
     ) -> Result<(), ModelError> {
         Ok(())
+    }
+}
+
+/// The state a failed step returns to (see `Simulation::step_with`): a model's encoding
+/// ([`TetherModel::encode`]) kept in two parts, a head written at every save and a tail the
+/// model ends its encoding with and rewrites only when the tail's version changes. The rigid
+/// level's tail is its held linearization, three quarters of the bytes, which stays the same
+/// for up to 20 steps: saving it anew before every step was 9 % of a hover step's
+/// instructions at 1e-3 (issue 13). The buffers keep their capacity, so a save allocates nothing once they have
+/// grown; a copy starts empty (a copy of a simulation is an FMU state, which holds no
+/// backup).
+#[derive(Debug, Default)]
+pub struct Backup {
+    head: Vec<u8>,
+    tail: Vec<u8>,
+    /// The version of the model's tail that `tail` holds; None if not known.
+    version: Option<u64>,
+}
+
+impl Clone for Backup {
+    fn clone(&self) -> Self {
+        Backup::default()
+    }
+}
+
+impl Backup {
+    /// Writes the head with `head`, and the tail with `tail` unless the tail held is of
+    /// `version` (None: the model gives no version, so the tail is always written).
+    /// `version` must change whenever what `tail` writes could: a model keeps it strictly
+    /// increasing over its lifetime.
+    pub fn save(
+        &mut self,
+        head: impl FnOnce(&mut ByteWriter),
+        version: Option<u64>,
+        tail: impl FnOnce(&mut ByteWriter),
+    ) {
+        let mut w = ByteWriter {
+            bytes: std::mem::take(&mut self.head),
+        };
+        w.bytes.clear();
+        head(&mut w);
+        self.head = w.bytes;
+        if version.is_none() || version != self.version {
+            let mut w = ByteWriter {
+                bytes: std::mem::take(&mut self.tail),
+            };
+            w.bytes.clear();
+            tail(&mut w);
+            self.tail = w.bytes;
+            self.version = version;
+        }
+    }
+
+    /// The saved encoding, head and tail joined (for [`decode`]).
+    pub fn joined(&self) -> Vec<u8> {
+        [self.head.as_slice(), self.tail.as_slice()].concat()
+    }
+
+    /// The version of the model's tail that the tail held is of (None: not known).
+    pub fn version(&self) -> Option<u64> {
+        self.version
+    }
+
+    /// Forgets which version the tail is of: to be called when the model saved is replaced
+    /// (a new model's versions start again).
+    pub fn forget(&mut self) {
+        self.version = None;
     }
 }
 

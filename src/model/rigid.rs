@@ -124,6 +124,9 @@ impl<const D: usize> NodeModel<D> for Chain<D> {
     fn decode_linearization(&mut self, r: &mut ByteReader) -> Result<(), String> {
         self.linearization_mut().decode(r)
     }
+    fn linearization_version(&self) -> Option<u64> {
+        Some(self.linearization().version())
+    }
     fn max_step(&self) -> f64 {
         STABLE_OMEGA_H / self.max_frequency()
     }

@@ -444,7 +444,8 @@ impl<const D: usize> Chain<D> {
         self.mass.resize(n + 1, 0.0);
         self.inv_mass.resize(n + 1, 0.0);
         self.update_masses();
-        self.ws = Workspace::new(n);
+        let old = std::mem::replace(&mut self.ws, Workspace::new(n));
+        self.ws.lin.succeed(&old.lin);
     }
 
     /// Momentum of the chain, kg m/s: the free nodes plus node 0's half link, which moves

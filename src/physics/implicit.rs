@@ -154,6 +154,9 @@ pub struct Linearization<const D: usize> {
     encoded: RefCell<Vec<u8>>,
     /// Whether `encoded` holds the data captured last.
     encoded_fresh: Cell<bool>,
+    /// Counts the changes of what [`Linearization::encode`] writes (captures, factorizations,
+    /// decodes; see [`Linearization::version`]).
+    version: u64,
 }
 
 /// The linear system was singular at this step size (the caller tries a smaller step).
@@ -176,7 +179,22 @@ impl<const D: usize> Linearization<D> {
             q: vec![(0.0, Vector::zeros()); n],
             encoded: RefCell::default(),
             encoded_fresh: Cell::new(false),
+            version: 0,
         }
+    }
+
+    /// A version of what [`Linearization::encode`] writes: it increases at every capture,
+    /// factorization and decode (whether or not the bytes change), so equal versions of one
+    /// linearization mean equal encodings.
+    pub fn version(&self) -> u64 {
+        self.version
+    }
+
+    /// Continues the versions of `old`, which this storage replaces (a chain that changes its
+    /// number of links replaces its linearization): from here this one's versions are
+    /// greater than any of `old`'s.
+    pub fn succeed(&mut self, old: &Linearization<D>) {
+        self.version = self.version.max(old.version + 1);
     }
 
     /// Number of links.
@@ -189,6 +207,7 @@ impl<const D: usize> Linearization<D> {
     /// From here the linearization counts as captured at the new state: any factorization
     /// or encoding held is of older data.
     pub fn capture(&mut self) -> (&mut [LinkData<D>], &mut [f64], &mut [Matrix<D>]) {
+        self.version += 1;
         self.captured = true;
         self.factored = false;
         self.encoded_fresh.set(false);
@@ -255,6 +274,7 @@ impl<const D: usize> Linearization<D> {
     /// links) and factors again at the recorded step scale, which reproduces the factorization
     /// bit for bit.
     pub fn decode(&mut self, r: &mut ByteReader) -> Result<(), String> {
+        self.version += 1;
         self.captured = r.bool()?;
         self.factored = false;
         self.encoded_fresh.set(false);
@@ -341,6 +361,7 @@ impl<const D: usize> Linearization<D> {
     /// down would subtract nearly equal quantities whenever the body outweighs the nodes by
     /// many orders (the link matrix's condition n M / m).
     pub fn factor(&mut self, beta: f64) -> Result<(), Singular> {
+        self.version += 1;
         let n = self.links();
         self.beta = beta;
         self.factored = false;
