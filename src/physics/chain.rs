@@ -875,7 +875,8 @@ impl<const D: usize> Chain<D> {
                 prev = r;
             }
             if iter == 0 {
-                first_error = 2.0 * worst;
+                // (|d|^2 - l^2) / (2 l^2) = e + e^2 / 2 for |d| = (1 + e) l.
+                first_error = worst;
             }
             if worst <= floor {
                 break;
