@@ -107,9 +107,9 @@ fn circle(t: f64) -> [f64; 9] {
 #[test]
 fn issue_13_no_allocation_in_a_communication_step() {
     let vrs: Vec<u32> = INPUTS.iter().map(|v| *v as u32).collect();
-    // The dynamic levels; the quasi-static level still allocates in its steady-shape solver
-    // (the adaptive mesh and the shape's points: 6 allocations per step, not yet reused).
-    for level in 1..=2 {
+    // Every level: the quasi-static one keeps its steady-shape solver's mesh between solves
+    // and its shape's points in fixed storage (it made 6 allocations per step before).
+    for level in 1..=3 {
         let logger = Logger::new(None, std::ptr::null_mut(), "allocation", false);
         let mut fmu = Instance::new("allocation".into(), guid(), String::new(), logger);
         fmu.set_integers(&[Vr::ModelTether as u32], &[level])

@@ -37,8 +37,10 @@ pub struct QuasiStatic {
     length: f64,
     /// Shape solves so far (reported as evaluations).
     solves: u64,
-    /// Points of the last shape (attachment first), m.
-    points: Vec<Vector3<f64>>,
+    /// Points of the last shape (attachment first), m; None until a shape is solved.
+    points: Option<[Vector3<f64>; SHAPE_POINTS]>,
+    /// Storage for the shape integration's mesh, kept so that a step allocates nothing.
+    mesh: Vec<f64>,
     /// Relative accuracy of the shape integration (`solver.tolerance`).
     tolerance: f64,
     /// Body altitude below the attachment of the shape solved at the end of the last step
@@ -64,7 +66,7 @@ struct Shape {
     top_force: Vector3<f64>,
     min_tension: f64,
     max_tension: f64,
-    points: Vec<Vector3<f64>>,
+    points: [Vector3<f64>; SHAPE_POINTS],
 }
 
 impl<const D: usize> From<SteadyShape<D>> for Shape {
@@ -74,7 +76,7 @@ impl<const D: usize> From<SteadyShape<D>> for Shape {
             top_force: lift(&s.top_force),
             min_tension: s.min_tension,
             max_tension: s.max_tension,
-            points: s.points.iter().map(lift).collect(),
+            points: s.points.map(|p| lift(&p)),
         }
     }
 }
@@ -86,7 +88,8 @@ impl QuasiStatic {
             planar: params.planar,
             length,
             solves: 0,
-            points: Vec::new(),
+            points: None,
+            mesh: Vec::new(),
             tolerance: params.tolerance,
             z_body: None,
             mean_force: Vector3::zeros(),
@@ -99,15 +102,16 @@ impl QuasiStatic {
         self.solves += 1;
         let (p, tol) = (&self.props, self.tolerance);
         let z = self.z_body.map(|dz| inputs.position.z + dz);
+        let mesh = &mut self.mesh;
         let shape: Shape = if self.planar {
             let (att, wind) = (attachment::<2>(inputs), embed::<2>(&inputs.wind));
-            towed_cable::solve_from(p, length, &att, &wind, tol, z)
+            towed_cable::solve_in(p, length, &att, &wind, tol, z, mesh)
                 .map_err(|e| e.to_string())?
                 .0
                 .into()
         } else {
             let (att, wind) = (attachment::<3>(inputs), embed::<3>(&inputs.wind));
-            towed_cable::solve_from(p, length, &att, &wind, tol, z)
+            towed_cable::solve_in(p, length, &att, &wind, tol, z, mesh)
                 .map_err(|e| e.to_string())?
                 .0
                 .into()
@@ -175,7 +179,7 @@ pub fn build(params: &Parameters, inputs: &Inputs) -> Result<Box<dyn TetherModel
     q.z_body = Some(shape.body.z - inputs.position.z);
     q.mean_force = shape.top_force;
     q.end_force = shape.top_force;
-    q.points = shape.points;
+    q.points = Some(shape.points);
     Ok(Box::new(q))
 }
 
@@ -209,7 +213,7 @@ impl TetherModel for QuasiStatic {
         match self.shape(inputs, self.length) {
             Ok(s) => {
                 let o = self.outputs_of(&s, inputs, rate);
-                self.points = s.points;
+                self.points = Some(s.points);
                 o
             }
             Err(_) => nan_outputs(self.length),
@@ -299,7 +303,7 @@ impl TetherModel for QuasiStatic {
         self.end_force = shape.top_force;
         self.length = length;
         self.z_body = Some(shape.body.z - at_end.position.z);
-        self.points = shape.points;
+        self.points = Some(shape.points);
         Ok(())
     }
 
@@ -324,7 +328,7 @@ impl TetherModel for QuasiStatic {
 
     /// The last shape's points at s / L = 0.1, ..., 1 from the attachment (the body last).
     fn node_positions(&self) -> Vec<Vector3<f64>> {
-        self.points.iter().skip(1).copied().collect()
+        self.points.iter().flatten().skip(1).copied().collect()
     }
 
     /// The steady shape's own points at s / L = 0, 0.1, ..., 1 for these inputs (solved as

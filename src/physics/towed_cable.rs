@@ -311,6 +311,21 @@ pub fn solve_from<const D: usize>(
     tol: f64,
     z_start: Option<f64>,
 ) -> Result<(SteadyShape<D>, usize, usize), ShapeError> {
+    solve_in(props, length, att, wind, tol, z_start, &mut Vec::new())
+}
+
+/// [`solve_from`] with `mesh` as storage for the integration's step ends (its contents are
+/// overwritten; a caller that keeps it between solves allocates nothing once it has grown,
+/// as the quasi-static level's steps do, issue 13).
+pub fn solve_in<const D: usize>(
+    props: &ChainProperties,
+    length: f64,
+    att: &Attachment<D>,
+    wind: &Vector<D>,
+    tol: f64,
+    z_start: Option<f64>,
+    mesh: &mut Vec<f64>,
+) -> Result<(SteadyShape<D>, usize, usize), ShapeError> {
     if !(length >= 0.0 && length.is_finite()) {
         return Err(ShapeError::InvalidLength { length });
     }
@@ -330,14 +345,15 @@ pub fn solve_from<const D: usize>(
     let tol_z = (tol * length)
         .min(1e-3)
         .max(1e-9_f64.max(64.0 * f64::EPSILON * (z_att.abs() + length)));
-    let (mut mesh, mut steps, mut change) = (Vec::new(), 0, f64::INFINITY);
+    mesh.clear();
+    let (mut steps, mut change) = (0, f64::INFINITY);
     // The previous body altitude guess and its residual F(z) - z, m.
     let mut previous: Option<(f64, f64)> = None;
     for passes in 1..=MAX_PASSES {
         let z = cable.z_body;
         let rho_body = props.atmosphere.density(z);
         let t0 = -(g_eff * props.body_mass + body_drag(&v_rel, rho_body, props.body_cd_area));
-        let pass = integrate(&cable, t0, length, tol, &mut mesh)?;
+        let pass = integrate(&cable, t0, length, tol, mesh)?;
         steps += pass.steps;
         let body = att.position - pass.r[10];
         let residual = body[D - 1] - z;
@@ -356,7 +372,8 @@ pub fn solve_from<const D: usize>(
             return Ok((shape, passes, steps));
         }
         if pass.coarse {
-            (mesh, previous) = (Vec::new(), None);
+            mesh.clear();
+            previous = None;
         }
         // The secant step, unless it strays from the plain fixed-point step F(z).
         cable.z_body = match previous {
