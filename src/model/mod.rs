@@ -102,9 +102,9 @@ pub trait TetherModel: std::fmt::Debug + Send {
 /// model ends its encoding with and rewrites only when the tail's version changes. The rigid
 /// level's tail is its held linearization, three quarters of the bytes, which stays the same
 /// for up to 20 steps: saving it anew before every step was 9 % of a hover step's
-/// instructions at 1e-3 (issue 13). The buffers keep their capacity, so a save allocates nothing once they have
-/// grown; a copy starts empty (a copy of a simulation is an FMU state, which holds no
-/// backup).
+/// instructions at 1e-3 (issue 13). The buffers keep their capacity, so a save allocates
+/// nothing once they have grown; a copy starts empty (a copy of a simulation is an FMU
+/// state, which holds no backup).
 #[derive(Debug, Default)]
 pub struct Backup {
     head: Vec<u8>,
