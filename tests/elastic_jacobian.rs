@@ -627,3 +627,53 @@ fn factor_reports_singular_pivots() {
     assert!(!c.factor(f64::NAN), "NaN beta: factor should fail");
     assert!(c.factor(0.1), "factor after a failure");
 }
+
+// ---------------------------------------------------------------------------------------------
+// 5. The top force's linearization (the implicit quadrature of the mean force)
+// ---------------------------------------------------------------------------------------------
+
+/// `top_force_direction` (the row of J the implicit method integrates the top force with)
+/// against central differences of `top_force` along random state increments: in vacuum it is
+/// the whole derivative (segment 1's spring and damper; node 0 rides with the attachment), to
+/// the differences' own accuracy (~1e-9 of the force's change); with segment 1 slack it is 0,
+/// as the force's own change is. Planar and spatial, with and without damping.
+#[test]
+fn top_force_direction_is_the_top_force_derivative() {
+    fn error<const D: usize>(seed: u64, segs: &[Seg], ba: f64) -> f64 {
+        let mut c = case::<D>(seed, segs, false, ba, 0.0);
+        assert!(c.factor(BETA));
+        let (att, dim) = (c.att, c.dim());
+        let m = dim / 2;
+        let mut rng = XorShift(seed ^ 0x5eed);
+        let mut worst: f64 = 0.0;
+        for _ in 0..4 {
+            // Positions by 1e-6 of a segment, velocities by 1e-3 m/s (as `finite_difference`).
+            let mut u = random(&mut rng, dim);
+            u[..m].iter_mut().for_each(|x| *x *= 1e-6 * L0);
+            u[m..].iter_mut().for_each(|x| *x *= 1e-3);
+            let linear = c.chain.top_force_direction(&u[..m], &u[m..]);
+            let y = c.y.clone();
+            let mut force = |s: f64| {
+                let z: Vec<f64> = y.iter().zip(&u).map(|(a, b)| a + s * b).collect();
+                let _ = c.f(&z);
+                c.chain.top_force(&att)
+            };
+            let diff = (force(1.0) - force(-1.0)) * 0.5;
+            let scale = diff.amax().max(1e-9 * EA * 1e-6);
+            worst = worst.max((linear - diff).amax() / scale);
+        }
+        worst
+    }
+    for (name, segs) in [
+        ("taut", &TAUT),
+        ("mixed", &MIXED),
+        ("slack top", &SLACK_TOP),
+    ] {
+        for ba in [BA, 0.0] {
+            let (e2, e3) = (error::<2>(7, segs, ba), error::<3>(11, segs, ba));
+            println!("{name}, BA = {ba}: planar {e2:.2e}, spatial {e3:.2e}");
+            // Measured 1.3e-10 to 2e-9.
+            assert!(e2 < 1e-8 && e3 < 1e-8, "{name}, BA = {ba}: {e2:e} {e3:e}");
+        }
+    }
+}

@@ -235,6 +235,14 @@ impl<S: System> Method<S> for Dopri5 {
         }
         sum
     }
+    /// The estimate's weights E (fifth-order less fourth-order) on the stage values.
+    fn step_integral_error(&self, h: f64) -> Quadrand {
+        let mut sum = [0.0; 3];
+        for (g, e) in self.g.iter().zip(&E) {
+            axpy(h * e, g, &mut sum);
+        }
+        sum
+    }
     fn first_step(&mut self, sys: &mut S, t: f64, y: &[f64], tol: f64, span: f64) -> f64 {
         self.initial_step(sys, t, y, tol, span)
     }

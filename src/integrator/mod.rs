@@ -56,6 +56,16 @@ pub trait System {
     fn quadrand_error(&mut self, _t: f64, _y: &[f64], _e: &[f64], _tol: f64) -> (f64, u64) {
         (0.0, 0)
     }
+    /// Whether the quadrand's integral over each step is under error control, and if so the
+    /// floor of its scale, in the quadrand's units (default `None`: it is not). A step's
+    /// integral may then differ from its embedded quadrature ([`Method::step_integral_error`])
+    /// by at most `tol` times the larger of this floor and the quadrand's size at the step's
+    /// start, times [`INTEGRAL_STEPS`] times the step (bounded by the span of the
+    /// integration and [`INTEGRAL_FLOOR`] of it); see [`integral_ratio`]. The quadrand's
+    /// value is then checked ([`System::quadrand_error`]) only at the span's end.
+    fn integral_floor(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// The integrand of [`System::quadrand`] (three components: the top force, N).
@@ -174,6 +184,15 @@ pub trait Linearized: System {
     /// so that a trial step may solve with it without factoring (default false).
     fn factored_for(&self, _beta: f64) -> bool {
         false
+    }
+    /// The linearization of [`System::quadrand`] that goes with the held J, applied to a
+    /// state increment `u` (the quadrand's units per the state's; default 0). The implicit
+    /// method then integrates the quadrand as a component whose row of J this is (still a
+    /// W-method), so that a stiff component's transient, which its steps damp instead of
+    /// resolve, enters the integral as it enters the state, instead of through stage values
+    /// that a step does not resolve.
+    fn quadrand_direction(&self, _u: &[f64]) -> Quadrand {
+        [0.0; 3]
     }
     /// Writes df/dt at (t, y) (where f(t, y) = `dy`) into `ft` and returns true, for a system
     /// whose explicit time dependence is stiff (it then enters every stage, as the time column
@@ -344,6 +363,9 @@ pub trait Method<S: System> {
     /// weights on its stage values (exact for the integrand's part the method integrates
     /// exactly: a polynomial in t up to the method's order).
     fn step_integral(&self, h: f64) -> Quadrand;
+    /// The local error estimate of [`Method::step_integral`] over the last trial step of size
+    /// h: the integral less the embedded method's quadrature of the same stage values.
+    fn step_integral_error(&self, h: f64) -> Quadrand;
     /// Called once f(t, y) is in [`Method::slope`] at a new point (the implicit method
     /// linearizes there).
     fn at_point(&mut self, _sys: &mut S, _t: f64, _y: &[f64]) {}
@@ -380,7 +402,9 @@ pub trait Method<S: System> {
 
 /// The memory of the quadrand's error control ([`System::quadrand_error`], two evaluations
 /// per check), part of a method's step memory: a step is checked when the last check's gain
-/// predicts a ratio above [`CHECK_FROM`], and at least every [`CHECK_EVERY`] accepted steps.
+/// predicts a ratio above [`CHECK_FROM`], and at least every [`CHECK_EVERY`] accepted steps
+/// (where the quadrand's integral is under control, [`System::integral_floor`], only steps
+/// that end the span are checked, at the first such step after those).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct QuadrandCheck {
     /// The quadrand's error ratio per unit of the state's at the last check (infinite
@@ -479,6 +503,7 @@ pub fn drive<S: System, M: Method<S>>(
         m.first_step(sys, t, y, tol, t1 - t0)
     };
     let mut rejected_last = false;
+    let integral_floor = sys.integral_floor();
     loop {
         {
             let budget = m.memory().budget;
@@ -490,12 +515,33 @@ pub fn drive<S: System, M: Method<S>>(
         h = h.min(m.step_cap(sys));
         let (last, h_try) = landing(t, t1, h)?;
         let mut err = m.attempt(sys, t, h_try, y, tol);
+        if err <= 1.0
+            && let Some(floor) = integral_floor
+        {
+            let ratio = integral_ratio(
+                &m.step_integral_error(h_try),
+                m.slope_quadrand(),
+                floor,
+                tol,
+                integral_allowance(h_try, t1 - t0),
+            );
+            err = err.max(ratio);
+        }
         let check = *m.memory().check;
         if err <= 1.0 {
-            // (An infinite gain checks even a step whose state error is 0.)
-            if check.gain == f64::INFINITY
-                || check.gain * err > CHECK_FROM
-                || check.unchecked + 1 >= CHECK_EVERY
+            // Where the quadrand's integral is under control, the inner steps' quadrand is
+            // controlled through it and only the step that ends the span has its value
+            // checked (the output: the top force at the communication point). Checking
+            // every inner step's value there made the elastic level 13-20x dearer where the
+            // master sets no input derivatives: a jump of the inputs starts a stiff
+            // transient that the L-stable result damps and the embedded solution does not,
+            // so that the estimate overstates the result's error by a factor that grows
+            // with |h lambda| (about |h lambda| / 6 for ROS34PW2) until the steps resolve
+            // the transient. (An infinite gain checks even a step whose state error is 0.)
+            if (last || integral_floor.is_none())
+                && (check.gain == f64::INFINITY
+                    || check.gain * err > CHECK_FROM
+                    || check.unchecked + 1 >= CHECK_EVERY)
             {
                 let t_end = if last { t1 } else { t + h_try };
                 let (ratio, evaluations) =
@@ -549,6 +595,44 @@ pub fn drive<S: System, M: Method<S>>(
             h = rejected(h_try, err, exponent);
             m.rejected_at(sys, t, y);
         }
+    }
+}
+
+/// The step integral's allowance, in units of the span: a step of size h is allowed the
+/// error of INTEGRAL_STEPS h (error per unit step, so that over a span of many steps the
+/// integral's error stays within INTEGRAL_STEPS tolerances), but never more than the whole
+/// span nor less than [`INTEGRAL_FLOOR`] of it. Error per unit step alone (INTEGRAL_STEPS = 1)
+/// made the elastic level's hover 2.5x dearer at 1e-6 than error per step measured in the
+/// span (0.1 s, 5 to 10 steps), for a mean force 1.8 tolerances off instead of 5.5; error per
+/// step alone let the mean force of a scene of thousands of steps per doStep (case 252 of
+/// tests/envelope.rs's property run) go 2000 tolerances off.
+pub const INTEGRAL_STEPS: f64 = 8.0;
+
+/// The least allowance of a step's integral, as a fraction of the span: a quadrand that jumps
+/// inside a step (a slack segment snapping taut, whose damping force jumps from zero) has an
+/// integral error that shrinks with the step as the allowance per unit step does, so that
+/// without a floor no step passes it (tests/elastic_checks.rs's snap failed on a step of
+/// 3e-15 s). With it, a span of n steps keeps its integral within min(n, INTEGRAL_STEPS) +
+/// n / 64 tolerances: 6 doSteps of the property run (case 252, 7k-12k steps each at
+/// tolerance 3.5e-8) are 170-290 tolerances off in the mean force.
+pub const INTEGRAL_FLOOR: f64 = 1.0 / 64.0;
+
+/// The span a step of size `h` in a span of `span` s is allowed to err by (see
+/// [`INTEGRAL_STEPS`]), s.
+fn integral_allowance(h: f64, span: f64) -> f64 {
+    (INTEGRAL_STEPS * h).clamp(INTEGRAL_FLOOR * span, span)
+}
+
+/// The error ratio of a step's quadrand integral (see [`System::integral_floor`]): the norm
+/// of its estimate `error` over `tol` times max(|`start`|, `floor`) times `span` (0 where
+/// that scale is 0).
+pub fn integral_ratio(error: &Quadrand, start: &Quadrand, floor: f64, tol: f64, span: f64) -> f64 {
+    let norm = |v: &Quadrand| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let allowed = tol * norm(start).max(floor) * span;
+    if allowed > 0.0 {
+        norm(error) / allowed
+    } else {
+        0.0
     }
 }
 
@@ -660,6 +744,113 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A stiff component that follows a forced slow solution (Prothero-Robinson: y' =
+    /// lambda (y - a cos t) - a sin t, lambda = -1e6 1/s, a = 1e-6 on a state scale of 1),
+    /// kicked off it by `kick` at every span's start as an input jump kicks a chain's
+    /// stretch, with the quadrand K y (K = 1e6: as sensitive as a stiff stretch makes the
+    /// top force); the quadrand's value is checked, and with `integral` its integral is
+    /// under control (floor 1).
+    struct Forced {
+        integral: bool,
+        beta: f64,
+        last: f64,
+        checks: u64,
+    }
+    const FORCED: (f64, f64, f64) = (-1e6, 1e-6, 1e6);
+    impl System for Forced {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+            let (lambda, a, _) = FORCED;
+            dy[0] = lambda * (y[0] - a * t.cos()) - a * t.sin();
+            self.last = y[0];
+        }
+        fn scale(&self, s: &mut [f64]) {
+            s[0] = 1.0;
+        }
+        fn quadrand(&self) -> Quadrand {
+            [FORCED.2 * self.last, 0.0, 0.0]
+        }
+        fn quadrand_error(&mut self, _t: f64, y: &[f64], e: &[f64], tol: f64) -> (f64, u64) {
+            self.checks += 1;
+            let k = FORCED.2;
+            ((k * e[0]).abs() / (tol * (k * y[0]).abs().max(1.0)), 2)
+        }
+        fn integral_floor(&self) -> Option<f64> {
+            self.integral.then_some(1.0)
+        }
+    }
+    impl Linearized for Forced {
+        fn linearize(&mut self, _t: f64, _y: &[f64], _dy: &[f64]) {}
+        fn factor(&mut self, beta: f64) -> bool {
+            self.beta = beta;
+            true
+        }
+        fn solve(&mut self, x: &mut [f64]) {
+            x[0] /= 1.0 - self.beta * FORCED.0;
+        }
+        fn quadrand_direction(&self, u: &[f64]) -> Quadrand {
+            [FORCED.2 * u[0], 0.0, 0.0]
+        }
+    }
+
+    /// The elastic level's regression of 2026-12-24 in one component: checking the
+    /// quadrand's value at every step of a span that starts with a kick costs many times the
+    /// evaluations (the embedded solution does not damp the kick's transient, and its
+    /// estimate overstates the result's error until the steps resolve it), where checking it
+    /// at the span's end with its integral under control keeps both the sampled value and the
+    /// integral within a few tolerances of the exact ones.
+    #[test]
+    fn integral_control_checks_the_value_at_the_span_end_only() {
+        let (lambda, a, k) = FORCED;
+        let (tol, kick, h) = (1e-6, 1e-7, 0.1);
+        let run = |integral: bool| {
+            let mut sys = Forced {
+                integral,
+                beta: 0.0,
+                last: 0.0,
+                checks: 0,
+            };
+            let mut im = Rosenbrock::new();
+            let mut y = [a];
+            let (mut value, mut impulse, mut most) = (0.0f64, 0.0f64, 0u64);
+            for n in 0..50 {
+                let (t0, t1) = (n as f64 * h, (n + 1) as f64 * h);
+                y[0] += kick;
+                im.integral = [0.0; 3];
+                let before = im.stats.accepted;
+                im.integrate(&mut sys, t0, t1, &mut y, tol).unwrap();
+                most = most.max(im.stats.accepted - before);
+                // Exact: y = a cos t + kick exp(lambda (t - t0)).
+                let decay = (lambda * h).exp();
+                let exact_value = k * (a * t1.cos() + kick * decay);
+                let exact_impulse = k * (a * (t1.sin() - t0.sin()) + kick * (decay - 1.0) / lambda);
+                value = value.max((k * y[0] - exact_value).abs() / (tol * exact_value.abs()));
+                impulse = impulse
+                    .max((im.integral[0] - exact_impulse).abs() / (tol * exact_value.abs() * h));
+            }
+            (value, impulse, im.stats.evaluations, sys.checks, most)
+        };
+        let (every_value, _, every, every_checks, _) = run(false);
+        let (value, impulse, evaluations, checks, most) = run(true);
+        println!(
+            "every step: {every} evaluations, {every_checks} checks, value {every_value:.2} tol; \
+             span end + integral: {evaluations} evaluations, {checks} checks, value \
+             {value:.2} tol, integral {impulse:.2} tol"
+        );
+        // The integral within its bound (INTEGRAL_STEPS + steps / 64 tolerances of the span;
+        // measured 5.2), the value within the tolerance (the step ending the span is
+        // checked), at most one check per span, and a fraction of the evaluations (2894
+        // against 20239; with the quadrand integrated explicitly, without its row of J, the
+        // integral's control took 206427: the kick's transient entered through stage values
+        // that no step resolved).
+        let bound = INTEGRAL_STEPS + most as f64 * INTEGRAL_FLOOR;
+        assert!(value < 1.0 && impulse < bound, "{value} {impulse} {bound}");
+        assert!(checks <= 50, "{checks}");
+        assert!(3 * evaluations < every, "{evaluations} against {every}");
     }
 
     /// A check that is not finite rejects the step rather than pass it unchecked (the

@@ -182,6 +182,9 @@ pub struct Rosenbrock {
     u: [Vec<f64>; S],
     /// The system's quadrand at each stage, then (in `step_integral`) its stage increments.
     g: [Quadrand; S],
+    /// The quadrand's linearization applied to each stage's solved increment (see
+    /// [`Rosenbrock::quadrature`]).
+    gu: [Quadrand; S],
     f0: Vec<f64>,
     f: Vec<f64>,
     /// df/dt at the current point, where the system gives it (`has_ft`).
@@ -244,6 +247,29 @@ impl Default for Rosenbrock {
 }
 
 impl Rosenbrock {
+    /// The stage recursion of `trial` for the quadrand as a component whose row of J is the
+    /// system's [`Linearized::quadrand_direction`] G and whose column is zero (nothing
+    /// depends on it; a W-method keeps its order for that J): u_i = gamma h g_i + gamma h G
+    /// u_i(state) + gamma sum_j c_ij u_j, the integral sum_i w_i u_i with the weights `w`
+    /// (the method's m, or its estimate's e). (The f_t term is left out: the time column of
+    /// that J is zero.)
+    fn quadrature(&self, h: f64, w: &[f64; S]) -> Quadrand {
+        let gamma = self.tab.gamma;
+        let mut u = [[0.0; 3]; S];
+        let mut sum = [0.0; 3];
+        for i in 0..self.tab.stages {
+            let mut ui = [0.0; 3];
+            axpy(gamma * h, &self.g[i], &mut ui);
+            axpy(gamma * h, &self.gu[i], &mut ui);
+            for j in 0..i {
+                axpy(gamma * self.tab.c[i][j], &u[j], &mut ui);
+            }
+            axpy(w[i], &ui, &mut sum);
+            u[i] = ui;
+        }
+        sum
+    }
+
     /// A ROS34PW2 stepper with no history.
     pub fn new() -> Self {
         Self::with(&ROS34PW2)
@@ -255,6 +281,7 @@ impl Rosenbrock {
             tab: Tableau::new(scheme),
             u: Default::default(),
             g: Default::default(),
+            gu: Default::default(),
             f0: Vec::new(),
             f: Vec::new(),
             ft: Vec::new(),
@@ -364,6 +391,7 @@ impl Rosenbrock {
                 }
             }
             sys.solve(ui);
+            self.gu[i] = sys.quadrand_direction(ui);
         }
         sys.scale(&mut self.scale);
         // The solution into `stage`, the error estimate into `f` (free now).
@@ -396,24 +424,14 @@ impl<S: Linearized> Method<S> for Rosenbrock {
     fn slope_quadrand(&mut self) -> &mut Quadrand {
         &mut self.g[0]
     }
-    /// The stage recursion of `trial` for a component whose rows of J are zero (a W-method
-    /// keeps its order for that J): u_i = gamma h g_i + gamma sum_j c_ij u_j, the integral
-    /// sum_i m_i u_i. (The f_t term is left out likewise: the autonomous form's time column
-    /// of J is zero for it.)
+    /// The stage recursion of `trial` for the quadrand ([`Rosenbrock::quadrature`] with the
+    /// weights m).
     fn step_integral(&self, h: f64) -> Quadrand {
-        let gamma = self.tab.gamma;
-        let mut u = [[0.0; 3]; S];
-        let mut sum = [0.0; 3];
-        for i in 0..self.tab.stages {
-            let mut ui = [0.0; 3];
-            axpy(gamma * h, &self.g[i], &mut ui);
-            for j in 0..i {
-                axpy(gamma * self.tab.c[i][j], &u[j], &mut ui);
-            }
-            axpy(self.tab.m[i], &ui, &mut sum);
-            u[i] = ui;
-        }
-        sum
+        self.quadrature(h, &self.tab.m)
+    }
+    /// The same recursion with the estimate's weights (m less the embedded method's).
+    fn step_integral_error(&self, h: f64) -> Quadrand {
+        self.quadrature(h, &self.tab.e)
     }
     /// Linearizes at the new point, or keeps the linearization held while it is young
     /// enough and the system allows it.

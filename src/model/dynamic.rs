@@ -90,6 +90,13 @@ pub trait NodeModel<const D: usize>: Clone + std::fmt::Debug + Send + 'static {
     );
     /// The force on the attachment from the last evaluation, N.
     fn top_force(&self, att: &Attachment<D>) -> Vector<D>;
+    /// The top force's change (N) for the state increments `dpos` (m) and `dvel` (m/s) of
+    /// the nodes, linearized with the last [`NodeModel::linearize`]; default 0 (the top
+    /// force is not integrated implicitly; see
+    /// [`crate::integrator::Linearized::quadrand_direction`]).
+    fn top_force_direction(&self, _dpos: &[f64], _dvel: &[f64]) -> Vector<D> {
+        Vector::<D>::zeros()
+    }
     /// Smallest segment tension of the last evaluation, N.
     fn min_tension(&self) -> f64;
     /// Largest segment tension of the last evaluation, N.
@@ -533,6 +540,17 @@ impl<const D: usize, C: NodeModel<D>> System for StepSystem<'_, D, C> {
         }
         ((forces[0] - forces[1]).norm() / (tol * scale), 2)
     }
+    /// The elastic level's step impulse is under error control, floored at the tether's and
+    /// the body's weight (N): its stiff stretch makes the top force at the stages of a step
+    /// that does not resolve a transient (after a jump of the inputs) far from the force
+    /// along the solution, and the impulse, the mean force's output, with it; the embedded
+    /// quadrature sees that. The rigid level has no such stiffness: its mean force is as
+    /// close to a tight reference without the control (the property run of tests/envelope.rs,
+    /// 3 doSteps beyond 100 tolerances of 1182 either way), and the control made its tow at
+    /// 1e-6 three times dearer.
+    fn integral_floor(&self) -> Option<f64> {
+        (!C::RIGID).then_some(self.weight)
+    }
     fn project(&mut self, t: f64, z: &mut [f64]) {
         let m = D * self.chain.links();
         let att = self.absolute(t, z);
@@ -582,6 +600,11 @@ impl<const D: usize, C: NodeModel<D>> Linearized for StepSystem<'_, D, C> {
         let m = D * self.chain.links();
         let (pos, vel) = x.split_at_mut(m);
         self.chain.solve_linear(pos, vel);
+    }
+    fn quadrand_direction(&self, u: &[f64]) -> Quadrand {
+        let m = D * self.chain.links();
+        let (pos, vel) = u.split_at(m);
+        lift(&self.chain.top_force_direction(pos, vel)).into()
     }
     /// The level allows it and the fastest mode is within [`REUSE_MAX_OMEGA_H`] over the
     /// span (from the evaluation at the current point, which the integrator made just before).

@@ -124,6 +124,9 @@ impl<const D: usize> NodeModel<D> for ElasticChain<D> {
     fn top_force(&self, att: &Attachment<D>) -> Vector<D> {
         ElasticChain::top_force(self, att)
     }
+    fn top_force_direction(&self, dpos: &[f64], dvel: &[f64]) -> Vector<D> {
+        ElasticChain::top_force_direction(self, dpos, dvel)
+    }
     fn min_tension(&self) -> f64 {
         self.tensions()
             .iter()

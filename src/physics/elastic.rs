@@ -326,6 +326,15 @@ impl<const D: usize> ElasticChain<D> {
         self.ws.e[0] * self.ws.tension[0] + self.ws.force[0] - att.acceleration * self.mass[0]
     }
 
+    /// The top force's change (N) for increments `dpos` (m) and `dvel` (m/s) of the nodes'
+    /// positions and velocities (flat, node 1 first) with the last [`ElasticChain::linearize`]:
+    /// segment 1's pull through its stiffness and damping Jacobians (node 0 rides with the
+    /// attachment, whose motion is prescribed). Its own drag's change is left out, as a
+    /// W-method allows.
+    pub fn top_force_direction(&self, dpos: &[f64], dvel: &[f64]) -> Vector<D> {
+        self.ws.g[0] * node::<D>(dpos, 0) + self.ws.h[0] * node::<D>(dvel, 0)
+    }
+
     /// Captures the force Jacobians at the last evaluation (same arguments).
     pub fn linearize(&mut self, att: &Attachment<D>, wind: &Vector<D>, vel: &[f64]) {
         let n = self.links();
