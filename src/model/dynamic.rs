@@ -541,13 +541,15 @@ impl<const D: usize, C: NodeModel<D>> System for StepSystem<'_, D, C> {
         ((forces[0] - forces[1]).norm() / (tol * scale), 2)
     }
     /// The elastic level's step impulse is under error control, floored at the tether's and
-    /// the body's weight (N): its stiff stretch makes the top force at the stages of a step
-    /// that does not resolve a transient (after a jump of the inputs) far from the force
-    /// along the solution, and the impulse, the mean force's output, with it; the embedded
-    /// quadrature sees that. The rigid level has no such stiffness: its mean force is as
-    /// close to a tight reference without the control (the property run of tests/envelope.rs,
-    /// 3 doSteps beyond 100 tolerances of 1182 either way), and the control made its tow at
-    /// 1e-6 three times dearer.
+    /// the body's weight (N), and its sampled top force is checked at the span's end only:
+    /// checking every inner step's force made it 13-20x dearer where the master sets no
+    /// input derivatives (each input jump starts a stiff transient of the stretch, which
+    /// the embedded solution does not damp), while the impulse, integrated with the force's
+    /// row of J ([`NodeModel::top_force_direction`]), takes such a transient in as the
+    /// state does. The rigid level keeps the check at every step and no impulse control:
+    /// its mean force is as close to a tight reference without it (the property run of
+    /// tests/envelope.rs, 3 doSteps beyond 100 tolerances of 1182 either way), and the
+    /// control made its tow at 1e-6 three times dearer.
     fn integral_floor(&self) -> Option<f64> {
         (!C::RIGID).then_some(self.weight)
     }

@@ -330,8 +330,17 @@ impl<const D: usize> ElasticChain<D> {
     /// positions and velocities (flat, node 1 first) with the last [`ElasticChain::linearize`]:
     /// segment 1's pull through its stiffness and damping Jacobians (node 0 rides with the
     /// attachment, whose motion is prescribed). Its own drag's change is left out, as a
-    /// W-method allows.
+    /// W-method allows; 0 while the winch moves (below).
     pub fn top_force_direction(&self, dpos: &[f64], dvel: &[f64]) -> Vector<D> {
+        if self.top_rate != 0.0 {
+            // Paying out or reeling in, segment 1's force also changes with time (its
+            // unstretched length does), which this row of J does not carry: the implicit
+            // quadrature then made build/bench_levels.py's drop 7 to 20 times dearer (161 651
+            // against 7830 evaluations per s over its first 30 s at 1e-3) and a reel-in of the
+            // property run (case 185) 1e4 tolerances off in the tension. Integrated
+            // explicitly instead.
+            return Vector::<D>::zeros();
+        }
         self.ws.g[0] * node::<D>(dpos, 0) + self.ws.h[0] * node::<D>(dvel, 0)
     }
 
