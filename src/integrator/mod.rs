@@ -601,10 +601,11 @@ pub fn drive<S: System, M: Method<S>>(
 /// The step integral's allowance, in units of the span: a step of size h is allowed the
 /// error of INTEGRAL_STEPS h (error per unit step, so that over a span of many steps the
 /// integral's error stays within INTEGRAL_STEPS tolerances), but never more than the whole
-/// span nor less than [`INTEGRAL_FLOOR`] of it. Error per unit step alone (INTEGRAL_STEPS = 1)
-/// made the elastic level's hover 2.5x dearer at 1e-6 than error per step measured in the
-/// span (0.1 s, 5 to 10 steps), for a mean force 1.8 tolerances off instead of 5.5; error per
-/// step alone let the mean force of a scene of thousands of steps per doStep (case 252 of
+/// span nor less than [`INTEGRAL_FLOOR`] of it. Measured with the quadrand integrated
+/// explicitly (stage values only), error per unit step alone (INTEGRAL_STEPS = 1) made the
+/// elastic level's hover 2.5x dearer at 1e-6 than error per step measured in the span (0.1 s,
+/// 5 to 10 steps), for a mean force 1.8 tolerances off instead of 5.5; error per step alone
+/// let the mean force of a scene of thousands of steps per doStep (case 252 of
 /// tests/envelope.rs's property run) go 2000 tolerances off.
 pub const INTEGRAL_STEPS: f64 = 8.0;
 
@@ -614,7 +615,7 @@ pub const INTEGRAL_STEPS: f64 = 8.0;
 /// without a floor no step passes it (tests/elastic_checks.rs's snap failed on a step of
 /// 3e-15 s). With it, a span of n steps keeps its integral within min(n, INTEGRAL_STEPS) +
 /// n / 64 tolerances: 6 doSteps of the property run (case 252, 7k-12k steps each at
-/// tolerance 3.5e-8) are 170-290 tolerances off in the mean force.
+/// tolerance 3.5e-8) are 165-290 tolerances off in the mean force.
 pub const INTEGRAL_FLOOR: f64 = 1.0 / 64.0;
 
 /// The span a step of size `h` in a span of `span` s is allowed to err by (see
