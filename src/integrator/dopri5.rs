@@ -217,6 +217,18 @@ impl Dopri5 {
     }
 }
 
+impl Dopri5 {
+    /// h times the stage quadrands weighted by `w` (the first stages' weights where `w` is
+    /// shorter than the seven stages).
+    fn quadrature(&self, h: f64, w: &[f64]) -> Quadrand {
+        let mut sum = [0.0; 3];
+        for (g, wi) in self.g.iter().zip(w) {
+            axpy(h * wi, g, &mut sum);
+        }
+        sum
+    }
+}
+
 impl<S: System> Method<S> for Dopri5 {
     fn resize(&mut self, n: usize) {
         Dopri5::resize(self, n);
@@ -229,19 +241,11 @@ impl<S: System> Method<S> for Dopri5 {
     }
     /// The fifth-order weights (the seventh stage's row of A) on the stage values.
     fn step_integral(&self, h: f64) -> Quadrand {
-        let mut sum = [0.0; 3];
-        for (g, b) in self.g.iter().zip(&A[6]) {
-            axpy(h * b, g, &mut sum);
-        }
-        sum
+        self.quadrature(h, &A[6])
     }
     /// The estimate's weights E (fifth-order less fourth-order) on the stage values.
     fn step_integral_error(&self, h: f64) -> Quadrand {
-        let mut sum = [0.0; 3];
-        for (g, e) in self.g.iter().zip(&E) {
-            axpy(h * e, g, &mut sum);
-        }
-        sum
+        self.quadrature(h, &E)
     }
     fn first_step(&mut self, sys: &mut S, t: f64, y: &[f64], tol: f64, span: f64) -> f64 {
         self.initial_step(sys, t, y, tol, span)
