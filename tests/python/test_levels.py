@@ -416,10 +416,11 @@ def test_stiff_elastic_line_has_no_seam_spikes_but_feels_a_real_jump(make):
     # solver.method = auto picked the implicit integrator: an explicit one would be bound to
     # h < 0.9/omega_max, omega_max ~ 2 sqrt(EA/l0 / (mu l0)) = 2 sqrt(3.6e8 / 0.15) ~ 1e5 rad/s,
     # i.e. ~5000 internal steps (3e4 evaluations) per 0.05 s communication step; the bound is
-    # a tenth of that. (This line's cost rose with the elastic level's impulse control,
-    # 4f3a410: 9065 evaluations before, 127 868 after, where the level's default EA got
-    # 5-8x cheaper; an open item of issue 13, in the README's levels section. The bound was
-    # 100 per step, which measured that cost as well as the choice.)
+    # a tenth of that. (This line's cost at 1e-6 rose with the elastic level's impulse control,
+    # 4f3a410: 9065 evaluations before, 127 868 after, which resolve the body's ring at
+    # 1005 rad/s that the steps before damped away; at equal accuracy it is cheaper now:
+    # build/stiff_line.py and the README's levels section. The bound was 100 per step, which
+    # measured that cost as well as the choice.)
     evaluations = elastic.get_integer("solver.evaluations")[0]
     print(f"stiff elastic: {evaluations} evaluations in 200 steps")
     assert evaluations < 3000 * 200
