@@ -3,6 +3,7 @@ packaged FMU (README, levels section; issue 13).
 
     .venv/bin/python build/stiff_line.py            # about 1 min on 2 cores
     .venv/bin/python build/stiff_line.py --fmu A.fmu --fmu B.fmu   # two builds side by side
+    .venv/bin/python build/stiff_line.py --derivatives   # the master sets jerk and snap
 
 The scene is tests/python/test_levels.py's stiff seam test: the elastic level, EA = 1e10 N on
 20 segments (the defaults otherwise: 550 m, 18 kg, BA 3000 N s), the seed paper's hover circle
@@ -36,8 +37,18 @@ def circle(t):
             "airship.ax": -5.0 * w * w * c, "airship.az": -5.0 * w * w * s}
 
 
-def run(path, tolerance):
-    """(records [tension, mean fx, mean fz] per step, evaluations) of one run."""
+def circle_rates(t):
+    """Jerk and snap of the circle's acceleration inputs (m/s^3, m/s^4), as
+    fmi2SetRealInputDerivatives takes them: orders 1 and 2 of airship.ax and airship.az."""
+    w = 2.0 * np.pi / 40.0
+    c, s = np.cos(w * t), np.sin(w * t)
+    return {"airship.ax": (5.0 * w**3 * s, 5.0 * w**4 * c),
+            "airship.az": (-5.0 * w**3 * c, 5.0 * w**4 * s)}
+
+
+def run(path, tolerance, derivatives=False):
+    """(records [tension, mean fx, mean fz] per step, evaluations) of one run; with
+    `derivatives` the master also sets the acceleration inputs' jerk and snap."""
     fmu = Tether("stiff", fmu_path=path) if path else Tether("stiff")
     fmu.initialize(parameters={"model.tether": 2, "tether.segments": SEGMENTS,
                                "tether.axial_stiffness": EA, "solver.tolerance": tolerance},
@@ -47,7 +58,11 @@ def run(path, tolerance):
     vout = [fmu.vr(n) for n in RECORD]
     f = fmu.fmu
     rec = np.empty((STEPS, len(RECORD)))
+    vrates = [fmu.vr(n) for n in ("airship.ax", "airship.ax", "airship.az", "airship.az")]
     for k in range(STEPS):
+        if derivatives:
+            r = circle_rates(k * STEP)
+            f.setRealInputDerivatives(vrates, [1, 2, 1, 2], [*r["airship.ax"], *r["airship.az"]])
         f.doStep(currentCommunicationPoint=k * STEP, communicationStepSize=STEP)
         row = circle((k + 1) * STEP)
         f.setReal(vin, [row[n] for n in names])
@@ -68,11 +83,13 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fmu", action="append", help="an FMU to measure (default: the packaged one)")
     ap.add_argument("--reference", help="the FMU of the reference runs (default: the packaged one)")
+    ap.add_argument("--derivatives", action="store_true",
+                    help="the master also sets jerk and snap (fmi2SetRealInputDerivatives)")
     ap.add_argument("--tolerances", default="1e-3,1e-4,1e-5,1e-6")
     args = ap.parse_args()
     fmus = args.fmu or [None]
-    ref, ev_ref = run(args.reference, 1e-10)
-    check, _ = run(args.reference, 1e-9)
+    ref, ev_ref = run(args.reference, 1e-10, args.derivatives)
+    check, _ = run(args.reference, 1e-9, args.derivatives)
     t_unc, m_unc = errors(check, ref)
     print(f"reference: tolerance 1e-10, {ev_ref} evaluations; against 1e-9: tension "
           f"{t_unc:.3g} N, mean force {m_unc:.3g} N; mean tension {np.abs(ref[:, 0]).mean():.1f} N")
@@ -80,7 +97,7 @@ def main():
     print("|---|---|---|---|---|")
     for path in fmus:
         for tol in (float(x) for x in args.tolerances.split(",")):
-            rec, ev = run(path, tol)
+            rec, ev = run(path, tol, args.derivatives)
             t_err, m_err = errors(rec, ref)
             name = os.path.basename(path) if path else "target/fmu/Tether.fmu"
             print(f"| {name} | {tol:g} | {ev} | {t_err:.3g} | {m_err:.3g} |", flush=True)
