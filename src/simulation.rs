@@ -330,6 +330,12 @@ impl Simulation {
     pub fn energy(&self) -> f64 {
         self.model.energy()
     }
+
+    /// Momentum of the tether and the body (node 0's lump at the attachment included),
+    /// kg m/s; `None` on the quasi-static level, which keeps no node velocities.
+    pub fn momentum(&self) -> Option<Vector3<f64>> {
+        self.model.momentum()
+    }
 }
 
 #[cfg(test)]

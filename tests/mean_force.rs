@@ -7,7 +7,7 @@
 
 use nalgebra::Vector3;
 use tether::params::{Parameters, SolverMethod, TetherLevel};
-use tether::simulation::{Inputs, Simulation};
+use tether::simulation::{InputRates, Inputs, Simulation};
 
 #[path = "../examples/common/circle.rs"]
 mod circle;
@@ -73,8 +73,12 @@ fn simpson(f: &[Vector3<f64>]) -> Vector3<f64> {
 
 /// On the hover (smooth: the force changes by a fraction of a newton in a step), the mean
 /// over each 0.1 s step equals the Simpson average of the instantaneous force that a second
-/// instance reports every millisecond along the same motion (its steps continue the motion,
-/// so it integrates the same trajectory; Simpson's error at 1 ms is ~1e-12 N here). Both run
+/// instance reports every millisecond along the same motion (Simpson's error at 1 ms is
+/// ~1e-12 N here). Both follow the circle's Taylor polynomial from each communication point
+/// (its jerk and snap given as input derivatives, and each point's inputs the very numbers
+/// the last step's motion ended at), so the attachment's velocity never jumps: a jump is an
+/// impulse, which the mean counts and no sample shows (see
+/// `issue_10_the_mean_force_conserves_momentum_through_impulses`). Both run
 /// at tolerance 1e-10, so what is left is their integration error: measured up to 7e-11 of
 /// the weight (implicit), 1.5e-11 (explicit); 1e-9 allowed. The elastic level's axial mode
 /// (about 380 rad/s at 20 segments) leaves Simpson's rule at 1 ms an error of (omega dt)^4 /
@@ -105,15 +109,25 @@ fn issue_10_mean_force_is_the_average_of_the_force_over_the_step() {
         let mut sim = Simulation::new(p, at(0.0), 0.0).unwrap();
         let mut fine = Simulation::new(p, at(0.0), 0.0).unwrap();
         let (h, sub) = (0.1, 100);
+        let dt = h / sub as f64;
         for k in 0..10 {
-            let t = k as f64 * h;
-            sim.set_inputs(at(t));
-            sim.step(h).unwrap();
-            fine.set_inputs(at(t));
+            let rates = circle::circle(k as f64 * h).1;
+            sim.step_with(h, &rates).unwrap();
             let mut samples = vec![fine.outputs().top_force];
-            for _ in 0..sub {
-                fine.step(h / sub as f64).unwrap();
+            for j in 0..sub {
+                // The same polynomial: the jerk where this sub-step starts.
+                let here = InputRates {
+                    jerk: rates.jerk + rates.snap * (j as f64 * dt),
+                    ..rates
+                };
+                fine.step_with(dt, &here).unwrap();
                 samples.push(fine.outputs().top_force);
+            }
+            if k == 0 && rate != 0.0 {
+                // The payout starts here: the rigid chain below the first link is pushed to
+                // the winch's speed at once, an impulse the mean counts and the samples do
+                // not (the momentum test below checks it); the steps after continue it.
+                continue;
             }
             let mean = sim.outputs().top_mean_force;
             let reference = simpson(&samples);
@@ -184,5 +198,68 @@ fn issue_10_mean_force_travels_with_the_state() {
         let mean = sim.outputs().top_mean_force;
         assert!(mean.norm() > 0.0);
         assert_eq!(back.outputs().top_mean_force, mean, "{level:?}");
+    }
+}
+
+/// The mean top force over a step is the impulse the tether gave the airship, impulses
+/// included: where the attachment's velocity jumps at a communication point (a master whose
+/// velocity and acceleration inputs disagree, as the property run's do), the rigid chain takes
+/// the jump as an impulse through its first link and node 0's lump jumps with the attachment.
+/// Without drag (air density 0) only gravity and the airship act on the tether and the body,
+/// so over each step the conservation of momentum says
+///     mean h = -(P(t + h) - P(t)) + M g_vec h,
+/// M the whole mass, P its momentum (`Simulation::momentum`: every node's, node 0's at the
+/// attachment's velocity). The velocity jumps here are 1 m/s every step (about 21 N s of
+/// impulse on 2 N s of weight per step; without the impulses the balance is off by that).
+/// What is left is the integration error of the force's quadrature against that of the
+/// state, and the drift projections after each internal step (velocity changes of the order
+/// of the local error, which the mean does not count): measured up to 3e-9 (see the output)
+/// of the weight's impulse M g h at tolerance 1e-10; 1e-7 allowed.
+#[test]
+fn issue_10_the_mean_force_conserves_momentum_through_impulses() {
+    for (level, method) in [
+        (TetherLevel::Rigid, SolverMethod::Explicit),
+        (TetherLevel::Rigid, SolverMethod::Implicit),
+        (TetherLevel::Elastic, SolverMethod::Auto),
+    ] {
+        let p = Parameters {
+            segments: 20,
+            level,
+            method,
+            tolerance: 1e-10,
+            atmosphere: tether::params::AtmosphereKind::Constant,
+            air_density: 0.0,
+            ..Parameters::default()
+        };
+        let mass = p.body_mass + p.linear_density * p.length;
+        let h = 0.1;
+        let gravity_impulse = Vector3::new(0.0, 0.0, -p.gravity * mass * h);
+        // Constant velocity 2 m/s along x with an acceleration of 10 m/s^2 that flips sign
+        // every step: the FMU's extrapolation ends each step 1 m/s away from the next input.
+        let at = |k: usize| Inputs {
+            position: Vector3::new(2.0 * k as f64 * h, 0.0, 3000.0),
+            velocity: Vector3::new(2.0, 0.0, 0.0),
+            acceleration: Vector3::new(if k.is_multiple_of(2) { 10.0 } else { -10.0 }, 0.0, 0.0),
+            ..Default::default()
+        };
+        let mut sim = Simulation::new(p, at(0), 0.0).unwrap();
+        let mut worst: f64 = 0.0;
+        for k in 0..10 {
+            sim.set_inputs(at(k));
+            let before = sim.momentum().expect("a dynamic level has node velocities");
+            sim.step(h).unwrap();
+            let after = sim.momentum().unwrap();
+            let impulse = sim.outputs().top_mean_force * h;
+            let balance = impulse + (after - before) - gravity_impulse;
+            let err = balance.norm() / gravity_impulse.norm();
+            worst = worst.max(err);
+            assert!(
+                err < 1e-7,
+                "{level:?} {method:?} step {k}: impulse {impulse:?}, momentum change {:?}, \
+                 gravity {gravity_impulse:?}: off by {balance:?} ({err:e} of the weight's)",
+                after - before
+            );
+        }
+        println!("{level:?} {method:?}: momentum balance within {worst:e} of the weight's impulse");
     }
 }

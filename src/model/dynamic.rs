@@ -883,12 +883,37 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
     /// (an input the master set away from where the last step ended) first moves the whole
     /// chain with it, so that a jump of any size keeps the chain's shape; the projection
     /// then only removes drift and takes up the velocity mismatch (an impulse).
+    ///
+    /// The velocity mismatch and any change of the first link's rate (a winch starting, or
+    /// stopping at its limit) act as impulses on the chain, which the airship gave: the
+    /// momentum they add goes into the step's impulse on the airship (the mean top force)
+    /// with its sign reversed, as that of the lump at the attachment (node 0's) does when its
+    /// velocity jumps. The compliant levels' projection changes no velocity: only node 0's
+    /// jump is theirs.
     fn project(&mut self, att: &Attachment<D>) {
         let m = D * self.chain.links();
+        let before = self.momentum(&self.anchor.velocity);
         let (pos, vel) = self.y.split_at_mut(m);
         self.anchor.follow(&self.chain, att, pos);
         self.anchor = Anchor::at(att, self.anchor.span, self.chain.top_rate());
         self.chain.project(att, pos, vel);
+        let impulse = lift(&(before - self.momentum(&att.velocity)));
+        if impulse.iter().any(|&x| x != 0.0) {
+            self.stepper.add_integral(impulse.into());
+        }
+    }
+
+    /// Momentum of the tether and the body, kg m/s: the free nodes' and that of node 0's
+    /// lump moving at `top` (m/s, the attachment's velocity).
+    fn momentum(&self, top: &Vector<D>) -> Vector<D> {
+        let m = D * self.chain.links();
+        let masses = self.chain.masses();
+        self.y[m..]
+            .chunks_exact(D)
+            .zip(&masses[1..])
+            .fold(top * masses[0], |p, (v, &mass)| {
+                p + Vector::<D>::from_column_slice(v) * mass
+            })
     }
 
     /// Top tension (N) of the current state at attachment `att`.
@@ -1272,6 +1297,9 @@ impl<const D: usize, C: NodeModel<D>> TetherModel for Engine<D, C> {
         let m = self.y.len() / 2;
         self.chain
             .energy(&self.anchor.position, &self.y[..m], &self.y[m..])
+    }
+    fn momentum(&self) -> Option<Vector3<f64>> {
+        Some(lift(&Engine::momentum(self, &self.anchor.velocity)))
     }
     fn encode(&self, w: &mut ByteWriter) {
         Engine::encode(self, w)

@@ -76,6 +76,12 @@ pub trait TetherModel: std::fmt::Debug + Send {
     fn shape(&mut self, inputs: &Inputs, winch: &Winch, points: &mut [Vector3<f64>; SHAPE_POINTS]);
     /// Mechanical energy of the state, J.
     fn energy(&self) -> f64;
+    /// Momentum of the tether and the body, kg m/s: every node's, the lump at the attachment
+    /// (node 0) moving with the attachment the state is consistent with; `None` where the
+    /// level keeps no node velocities (the quasi-static shape).
+    fn momentum(&self) -> Option<Vector3<f64>> {
+        None
+    }
     /// Appends the state to a serialized FMU state (read back by [`decode`]).
     fn encode(&self, w: &mut ByteWriter);
     /// Saves the state into `backup`, which then holds what [`TetherModel::encode`] writes

@@ -169,6 +169,15 @@ impl Stepper {
         [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
     }
 
+    /// Adds `impulse` (units of the quadrand times s) to the integral that
+    /// [`Stepper::take_integral`] returns next: an impulse the system's quadrand took outside
+    /// the integrators (a projection's).
+    pub fn add_integral(&mut self, impulse: Quadrand) {
+        for (a, b) in self.explicit.integral.iter_mut().zip(impulse) {
+            *a += b;
+        }
+    }
+
     /// Counts an evaluation made for the integration outside the integrators (the one at a
     /// step's end that the next step starts from).
     pub fn count_evaluation(&mut self) {
