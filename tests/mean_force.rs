@@ -206,15 +206,16 @@ fn issue_10_mean_force_travels_with_the_state() {
 /// velocity and acceleration inputs disagree, as the property run's do), the rigid chain takes
 /// the jump as an impulse through its first link and node 0's lump jumps with the attachment.
 /// Without drag (air density 0) only gravity and the airship act on the tether and the body,
-/// so over each step the conservation of momentum says
+/// so over each step the conservation of momentum (model.md's momentum balance check) says
 ///     mean h = -(P(t + h) - P(t)) + M g_vec h,
 /// M the whole mass, P its momentum (`Simulation::momentum`: every node's, node 0's at the
-/// attachment's velocity). The velocity jumps here are 1 m/s every step (about 21 N s of
-/// impulse on 2 N s of weight per step; without the impulses the balance is off by that).
-/// What is left is the integration error of the force's quadrature against that of the
-/// state, and the drift projections after each internal step (velocity changes of the order
-/// of the local error, which the mean does not count): measured up to 3e-9 (see the output)
-/// of the weight's impulse M g h at tolerance 1e-10; 1e-7 allowed.
+/// attachment's velocity). The velocity jumps here are 1 m/s every step, against 21 kg:
+/// with the impulses left out of the mean, the balance was off by 0.73 of the weight's
+/// impulse M g h at the first jump. What is left is the integration error of the force's
+/// quadrature against that of the state, and the drift projections after each internal step
+/// (velocity changes of the order of the local error, which the mean does not count):
+/// measured up to 4.5e-11 of the weight's impulse (rigid, implicit), 2.2e-11 (explicit) and
+/// 2e-14 (elastic) at tolerance 1e-10; 1e-7 (a thousand tolerances) allowed.
 #[test]
 fn issue_10_the_mean_force_conserves_momentum_through_impulses() {
     for (level, method) in [
