@@ -17,7 +17,7 @@ use crate::error::ModelError;
 use crate::integrator::{Linearized, Quadrand, Stats, System};
 use crate::params::Parameters;
 use crate::payout::{Event, Winch};
-use crate::physics::chain::{Attachment, ChainProperties, Vector, node};
+use crate::physics::chain::{Attachment, ChainProperties, Vector, free_momentum, node};
 
 /// Largest body-to-node mass ratio (body.mass over the lightest free node) a dynamic level
 /// accepts. Measured (issue 10, `examples/envelope_scan.rs`: the hover circle in a 5 m/s wind,
@@ -908,12 +908,7 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
     fn momentum(&self, top: &Vector<D>) -> Vector<D> {
         let m = D * self.chain.links();
         let masses = self.chain.masses();
-        self.y[m..]
-            .chunks_exact(D)
-            .zip(&masses[1..])
-            .fold(top * masses[0], |p, (v, &mass)| {
-                p + Vector::<D>::from_column_slice(v) * mass
-            })
+        free_momentum(masses, &self.y[m..]) + top * masses[0]
     }
 
     /// Top tension (N) of the current state at attachment `att`.

@@ -941,8 +941,15 @@ impl<const D: usize> Chain<D> {
 
     /// Total momentum of nodes 1..=n, kg m/s.
     pub fn momentum(&self, vel: &[f64]) -> Vector<D> {
-        (0..self.links())
-            .map(|k| node::<D>(vel, k) * self.mass[k + 1])
-            .sum()
+        free_momentum(&self.mass, vel)
     }
+}
+
+/// Total momentum (kg m/s) of nodes 1..=n with masses `mass` (m_0..m_n, kg; node 0's is not
+/// counted) and velocities `vel` (flat, node 1 first, m/s): the chain's and the elastic
+/// level's alike.
+pub fn free_momentum<const D: usize>(mass: &[f64], vel: &[f64]) -> Vector<D> {
+    (0..mass.len() - 1)
+        .map(|k| node::<D>(vel, k) * mass[k + 1])
+        .sum()
 }
