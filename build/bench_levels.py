@@ -59,6 +59,19 @@ def hover(t, stop):
             "airship.ax": -5.0 * w * w * c, "airship.az": -5.0 * w * w * s}
 
 
+def hover_rates(t):
+    """The hover's jerk and snap (m/s^3, m/s^4) as fmi2SetRealInputDerivatives takes them:
+    value references in the order airship.ax, airship.ax, airship.az, airship.az with the
+    orders HOVER_RATE_ORDERS."""
+    w = 2.0 * np.pi / 40.0
+    c, s = np.cos(w * t), np.sin(w * t)
+    return [5.0 * w**3 * s, 5.0 * w**4 * c, -5.0 * w**3 * c, 5.0 * w**4 * s]
+
+
+HOVER_RATE_INPUTS = ("airship.ax", "airship.ax", "airship.az", "airship.az")
+HOVER_RATE_ORDERS = (1, 2, 1, 2)
+
+
 def station(t, stop):
     w = 2.0 * np.pi / 60.0
     c, s = np.cos(w * t), np.sin(w * t)

@@ -24,7 +24,6 @@ import bench_levels  # noqa: E402
 
 STOP = 60.0  # s
 STEP = 0.1  # s
-W = 2.0 * np.pi / 40.0  # rad/s
 
 
 def run(path, level, derivatives):
@@ -36,15 +35,14 @@ def run(path, level, derivatives):
     names = list(bench_levels.hover(0.0, STOP))
     vin = [fmu.vr(n) for n in names]
     vout = [fmu.vr(n) for n in ("top.mean_fx", "top.mean_fz", "top.tension")]
-    vrates = [fmu.vr(n) for n in ("airship.ax", "airship.ax", "airship.az", "airship.az")]
+    vrates = [fmu.vr(n) for n in bench_levels.HOVER_RATE_INPUTS]
     f = fmu.fmu
     rec = []
     for k in range(int(round(STOP / STEP))):
         t = k * STEP
         if derivatives:
-            c, s = np.cos(W * t), np.sin(W * t)
-            f.setRealInputDerivatives(vrates, [1, 2, 1, 2],
-                                      [5 * W**3 * s, 5 * W**4 * c, -5 * W**3 * c, 5 * W**4 * s])
+            f.setRealInputDerivatives(vrates, bench_levels.HOVER_RATE_ORDERS,
+                                      bench_levels.hover_rates(t))
         f.doStep(currentCommunicationPoint=t, communicationStepSize=STEP)
         row = bench_levels.hover(t + STEP, STOP)
         f.setReal(vin, [row[n] for n in names])

@@ -17,9 +17,13 @@ Evaluations (solver.evaluations) are exact counts, not timings."""
 
 import argparse
 import os
+import sys
 
 import numpy as np
 from tether_fmu import Tether
+
+sys.path.insert(0, os.path.dirname(__file__))
+from bench_levels import HOVER_RATE_INPUTS, HOVER_RATE_ORDERS, hover, hover_rates  # noqa: E402
 
 EA = 1e10  # N
 SEGMENTS = 20
@@ -28,43 +32,24 @@ STEPS = 200
 RECORD = ["top.tension", "top.mean_fx", "top.mean_fz"]
 
 
-def circle(t):
-    """The seed paper's hover: a 5 m circle of period 40 s in the x-z plane at 3000 m."""
-    w = 2.0 * np.pi / 40.0
-    c, s = np.cos(w * t), np.sin(w * t)
-    return {"airship.x": 5.0 * c, "airship.z": 3000.0 + 5.0 * s,
-            "airship.vx": -5.0 * w * s, "airship.vz": 5.0 * w * c,
-            "airship.ax": -5.0 * w * w * c, "airship.az": -5.0 * w * w * s}
-
-
-def circle_rates(t):
-    """Jerk and snap of the circle's acceleration inputs (m/s^3, m/s^4), as
-    fmi2SetRealInputDerivatives takes them: orders 1 and 2 of airship.ax and airship.az."""
-    w = 2.0 * np.pi / 40.0
-    c, s = np.cos(w * t), np.sin(w * t)
-    return {"airship.ax": (5.0 * w**3 * s, 5.0 * w**4 * c),
-            "airship.az": (-5.0 * w**3 * c, 5.0 * w**4 * s)}
-
-
 def run(path, tolerance, derivatives=False):
     """(records [tension, mean fx, mean fz] per step, evaluations) of one run; with
     `derivatives` the master also sets the acceleration inputs' jerk and snap."""
     fmu = Tether("stiff", fmu_path=path) if path else Tether("stiff")
     fmu.initialize(parameters={"model.tether": 2, "tether.segments": SEGMENTS,
                                "tether.axial_stiffness": EA, "solver.tolerance": tolerance},
-                   inputs=circle(0.0))
-    names = list(circle(0.0))
+                   inputs=hover(0.0, None))
+    names = list(hover(0.0, None))
     vin = [fmu.vr(n) for n in names]
     vout = [fmu.vr(n) for n in RECORD]
     f = fmu.fmu
     rec = np.empty((STEPS, len(RECORD)))
-    vrates = [fmu.vr(n) for n in ("airship.ax", "airship.ax", "airship.az", "airship.az")]
+    vrates = [fmu.vr(n) for n in HOVER_RATE_INPUTS]
     for k in range(STEPS):
         if derivatives:
-            r = circle_rates(k * STEP)
-            f.setRealInputDerivatives(vrates, [1, 2, 1, 2], [*r["airship.ax"], *r["airship.az"]])
+            f.setRealInputDerivatives(vrates, HOVER_RATE_ORDERS, hover_rates(k * STEP))
         f.doStep(currentCommunicationPoint=k * STEP, communicationStepSize=STEP)
-        row = circle((k + 1) * STEP)
+        row = hover((k + 1) * STEP, None)
         f.setReal(vin, [row[n] for n in names])
         rec[k] = f.getReal(vout)
     evaluations = fmu.get_integer("solver.evaluations")[0]
