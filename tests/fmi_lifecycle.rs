@@ -6,395 +6,22 @@
 //! Every test has its own logger environment (a `Log` reached through
 //! `componentEnvironment`), so the tests share no mutable state and run in parallel.
 
-use std::ffi::{CStr, CString, c_char, c_int, c_void};
-use std::sync::Mutex;
+mod common;
 
-use tether::fmi::functions::*;
-use tether::fmi::types::*;
-use tether::model_description::guid;
-use tether::variables::Vr;
+use std::ffi::CStr;
+
+use common::fmi::*;
+
+/// A fresh instance named "staged" (20 segments for speed, airship at 3000 m) driven to
+/// `stage`.
+#[track_caller]
+fn at_stage<'a>(log: &'a Log, stage: Stage) -> Fmu<'a> {
+    at_stage_with(log, stage, "staged", 20)
+}
 
 // ---------------------------------------------------------------------------------------------
 // Logger
 // ---------------------------------------------------------------------------------------------
-
-/// One message the FMU sent to the logger callback.
-#[derive(Clone, Debug)]
-struct Entry {
-    instance: String,
-    status: c_int,
-    category: String,
-    message: String,
-}
-
-/// The per-test logger environment.
-#[derive(Default)]
-struct Log {
-    entries: Mutex<Vec<Entry>>,
-}
-
-/// Reads a C string the FMU handed to the logger (empty for null).
-fn text(ptr: *const c_char) -> String {
-    if ptr.is_null() {
-        return String::new();
-    }
-    // SAFETY: the FMU passes NUL-terminated strings that live across the callback.
-    unsafe { CStr::from_ptr(ptr) }
-        .to_string_lossy()
-        .into_owned()
-}
-
-/// The logger, without the variadic tail (stable Rust cannot define variadic functions).
-type FixedLogger = extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
-/// The standard's variadic logger type.
-type VariadicLogger =
-    unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
-
-extern "C" fn record(
-    env: *mut c_void,
-    instance: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-) {
-    if env.is_null() {
-        return;
-    }
-    // SAFETY: every test passes a pointer to a `Log` that outlives its instances.
-    let log = unsafe { &*(env as *const Log) };
-    let entry = Entry {
-        instance: text(instance),
-        status,
-        category: text(category),
-        // The message is a printf format string; the FMU escapes '%' as "%%".
-        message: text(message).replace("%%", "%"),
-    };
-    log.entries
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .push(entry);
-}
-
-fn logger() -> fmi2CallbackLogger {
-    // SAFETY: on x86-64 System V (and AArch64 Linux) a call through a variadic function
-    // pointer with no variadic arguments passes the fixed arguments exactly as a call of the
-    // non-variadic function would (the only difference, %al holding the number of vector
-    // registers used, is ignored by a non-variadic callee). The FMU passes no extra
-    // arguments: its messages are preformatted with '%' escaped.
-    Some(unsafe { std::mem::transmute::<FixedLogger, VariadicLogger>(record as FixedLogger) })
-}
-
-impl Log {
-    fn callbacks(&self) -> fmi2CallbackFunctions {
-        fmi2CallbackFunctions {
-            logger: logger(),
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: self as *const Log as *mut c_void,
-        }
-    }
-
-    fn entries(&self) -> Vec<Entry> {
-        self.entries
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .clone()
-    }
-
-    fn len(&self) -> usize {
-        self.entries.lock().unwrap_or_else(|e| e.into_inner()).len()
-    }
-
-    fn dump(&self) -> String {
-        self.entries()
-            .iter()
-            .map(|e| {
-                format!(
-                    "  [{}] status {} {}: {}",
-                    e.instance, e.status, e.category, e.message
-                )
-            })
-            .collect::<Vec<_>>()
-            .join("\n")
-    }
-
-    /// The first entry at or after index `from` with `status` whose message holds every one
-    /// of `parts`.
-    fn find(&self, from: usize, status: c_int, parts: &[&str]) -> Option<Entry> {
-        self.entries()
-            .into_iter()
-            .skip(from)
-            .find(|e| e.status == status && parts.iter().all(|p| e.message.contains(p)))
-    }
-
-    /// Asserts such an entry exists (from index `from`) and returns it.
-    #[track_caller]
-    fn expect(&self, from: usize, status: c_int, parts: &[&str]) -> Entry {
-        match self.find(from, status, parts) {
-            Some(e) => e,
-            None => panic!(
-                "no log entry with status {status} containing {parts:?} after entry {from}; log:\n{}",
-                self.dump()
-            ),
-        }
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Instances
-// ---------------------------------------------------------------------------------------------
-
-/// The raw fmi2Instantiate call with optional pointers.
-fn instantiate_raw(
-    name: Option<&CStr>,
-    fmu_type: fmi2Type,
-    guid: Option<&CStr>,
-    callbacks: Option<&fmi2CallbackFunctions>,
-    logging_on: bool,
-) -> fmi2Component {
-    let ptr = |s: Option<&CStr>| s.map_or(std::ptr::null(), |s| s.as_ptr());
-    let cb = callbacks.map_or(std::ptr::null(), |c| c as *const fmi2CallbackFunctions);
-    // SAFETY: every pointer is null or valid for the duration of the call.
-    unsafe {
-        fmi2Instantiate(
-            ptr(name),
-            fmu_type,
-            ptr(guid),
-            c"file:///nonexistent/resources".as_ptr(),
-            cb,
-            FMI2_FALSE,
-            if logging_on { FMI2_TRUE } else { FMI2_FALSE },
-        )
-    }
-}
-
-fn guid_c() -> CString {
-    CString::new(guid()).expect("a GUID has no NUL")
-}
-
-/// An instance with its callback structure (kept alive until fmi2FreeInstance, as the
-/// standard requires) and its log; freed on drop.
-struct Fmu<'a> {
-    c: fmi2Component,
-    log: &'a Log,
-    _callbacks: Box<fmi2CallbackFunctions>,
-}
-
-impl Drop for Fmu<'_> {
-    fn drop(&mut self) {
-        // SAFETY: `c` is a live instance, freed exactly once here.
-        unsafe { fmi2FreeInstance(self.c) };
-    }
-}
-
-/// Value references as the C boundary sees them.
-fn vr(v: Vr) -> fmi2ValueReference {
-    v as fmi2ValueReference
-}
-
-impl<'a> Fmu<'a> {
-    #[track_caller]
-    fn new(log: &'a Log, name: &str, logging_on: bool) -> Self {
-        let callbacks = Box::new(log.callbacks());
-        let name = CString::new(name).expect("no NUL");
-        let c = instantiate_raw(
-            Some(&name),
-            FMI2_COSIMULATION,
-            Some(&guid_c()),
-            Some(&callbacks),
-            logging_on,
-        );
-        assert!(
-            !c.is_null(),
-            "fmi2Instantiate refused a valid call; log:\n{}",
-            log.dump()
-        );
-        Fmu {
-            c,
-            log,
-            _callbacks: callbacks,
-        }
-    }
-
-    fn setup(&self, start: f64) -> fmi2Status {
-        // SAFETY: live instance.
-        unsafe { fmi2SetupExperiment(self.c, FMI2_FALSE, 0.0, start, FMI2_FALSE, 0.0) }
-    }
-    fn enter_init(&self) -> fmi2Status {
-        // SAFETY: live instance.
-        unsafe { fmi2EnterInitializationMode(self.c) }
-    }
-    fn exit_init(&self) -> fmi2Status {
-        // SAFETY: live instance.
-        unsafe { fmi2ExitInitializationMode(self.c) }
-    }
-    fn step(&self, t: f64, h: f64) -> fmi2Status {
-        // SAFETY: live instance.
-        unsafe { fmi2DoStep(self.c, t, h, FMI2_TRUE) }
-    }
-    fn terminate(&self) -> fmi2Status {
-        // SAFETY: live instance.
-        unsafe { fmi2Terminate(self.c) }
-    }
-    fn reset(&self) -> fmi2Status {
-        // SAFETY: live instance.
-        unsafe { fmi2Reset(self.c) }
-    }
-
-    fn set_real_raw(&self, vrs: &[fmi2ValueReference], values: &[f64]) -> fmi2Status {
-        assert_eq!(vrs.len(), values.len());
-        // SAFETY: both arrays hold vrs.len() elements.
-        unsafe { fmi2SetReal(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
-    }
-    fn set_real(&self, pairs: &[(Vr, f64)]) -> fmi2Status {
-        let (vrs, values): (Vec<_>, Vec<_>) = pairs.iter().map(|&(v, x)| (vr(v), x)).unzip();
-        self.set_real_raw(&vrs, &values)
-    }
-    fn get_real_raw(&self, vrs: &[fmi2ValueReference]) -> (fmi2Status, Vec<f64>) {
-        let mut out = vec![f64::NAN; vrs.len()];
-        // SAFETY: both arrays hold vrs.len() elements.
-        let s = unsafe { fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
-        (s, out)
-    }
-    /// Reads one Real, asserting fmi2OK.
-    #[track_caller]
-    fn real(&self, v: Vr) -> f64 {
-        let (s, out) = self.get_real_raw(&[vr(v)]);
-        assert_eq!(
-            s,
-            FMI2_OK,
-            "fmi2GetReal({v:?}) failed; log:\n{}",
-            self.log.dump()
-        );
-        out[0]
-    }
-    #[track_caller]
-    fn reals(&self, vs: &[Vr]) -> Vec<f64> {
-        let vrs: Vec<_> = vs.iter().map(|&v| vr(v)).collect();
-        let (s, out) = self.get_real_raw(&vrs);
-        assert_eq!(
-            s,
-            FMI2_OK,
-            "fmi2GetReal({vs:?}) failed; log:\n{}",
-            self.log.dump()
-        );
-        out
-    }
-
-    fn set_integer_raw(&self, vrs: &[fmi2ValueReference], values: &[i32]) -> fmi2Status {
-        assert_eq!(vrs.len(), values.len());
-        // SAFETY: both arrays hold vrs.len() elements.
-        unsafe { fmi2SetInteger(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
-    }
-    fn set_integer(&self, pairs: &[(Vr, i32)]) -> fmi2Status {
-        let (vrs, values): (Vec<_>, Vec<_>) = pairs.iter().map(|&(v, x)| (vr(v), x)).unzip();
-        self.set_integer_raw(&vrs, &values)
-    }
-    fn get_integer_raw(&self, v: fmi2ValueReference) -> (fmi2Status, i32) {
-        let mut out = i32::MIN;
-        // SAFETY: one value reference, one output.
-        let s = unsafe { fmi2GetInteger(self.c, &v, 1, &mut out) };
-        (s, out)
-    }
-    #[track_caller]
-    fn integer(&self, v: Vr) -> i32 {
-        let (s, x) = self.get_integer_raw(vr(v));
-        assert_eq!(
-            s,
-            FMI2_OK,
-            "fmi2GetInteger({v:?}) failed; log:\n{}",
-            self.log.dump()
-        );
-        x
-    }
-
-    fn set_boolean(&self, pairs: &[(Vr, bool)]) -> fmi2Status {
-        let vrs: Vec<_> = pairs.iter().map(|&(v, _)| vr(v)).collect();
-        let values: Vec<fmi2Boolean> = pairs
-            .iter()
-            .map(|&(_, b)| if b { FMI2_TRUE } else { FMI2_FALSE })
-            .collect();
-        // SAFETY: both arrays hold pairs.len() elements.
-        unsafe { fmi2SetBoolean(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
-    }
-    fn get_boolean_raw(&self, v: fmi2ValueReference) -> (fmi2Status, fmi2Boolean) {
-        let mut out = -7;
-        // SAFETY: one value reference, one output.
-        let s = unsafe { fmi2GetBoolean(self.c, &v, 1, &mut out) };
-        (s, out)
-    }
-
-    fn get_state(&self, state: &mut fmi2FMUstate) -> fmi2Status {
-        // SAFETY: `state` is a valid pointer slot.
-        unsafe { fmi2GetFMUstate(self.c, state) }
-    }
-    fn set_state(&self, state: fmi2FMUstate) -> fmi2Status {
-        // SAFETY: live instance; the FMU must check `state` itself.
-        unsafe { fmi2SetFMUstate(self.c, state) }
-    }
-    fn free_state(&self, state: &mut fmi2FMUstate) -> fmi2Status {
-        // SAFETY: `state` is a valid pointer slot.
-        unsafe { fmi2FreeFMUstate(self.c, state) }
-    }
-}
-
-/// How far `at_stage` drives a fresh instance.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Stage {
-    Instantiated,
-    Initialization,
-    StepComplete,
-    Terminated,
-    Error,
-}
-
-/// A fresh instance (20 segments for speed, airship at 3000 m) driven to `stage`.
-#[track_caller]
-fn at_stage<'a>(log: &'a Log, stage: Stage) -> Fmu<'a> {
-    let fmu = Fmu::new(log, "staged", false);
-    assert_eq!(fmu.set_integer(&[(Vr::TetherSegments, 20)]), FMI2_OK);
-    if stage == Stage::Instantiated {
-        return fmu;
-    }
-    assert_eq!(fmu.setup(0.0), FMI2_OK);
-    assert_eq!(fmu.enter_init(), FMI2_OK);
-    assert_eq!(fmu.set_real(&[(Vr::AirshipZ, 3000.0)]), FMI2_OK);
-    if stage == Stage::Initialization {
-        return fmu;
-    }
-    assert_eq!(fmu.exit_init(), FMI2_OK, "log:\n{}", log.dump());
-    match stage {
-        Stage::StepComplete => {}
-        Stage::Terminated => {
-            assert_eq!(fmu.step(0.0, 0.1), FMI2_OK, "log:\n{}", log.dump());
-            assert_eq!(fmu.terminate(), FMI2_OK);
-        }
-        Stage::Error => {
-            // An unknown value reference is an fmi2Error, which moves to the Error state.
-            let (s, _) = fmu.get_real_raw(&[1_000_000]);
-            assert_eq!(s, FMI2_ERROR);
-        }
-        _ => unreachable!(),
-    }
-    fmu
-}
-
-/// The outputs of the interface, in a fixed order.
-const OUTPUTS: [Vr; 12] = [
-    Vr::BodyX,
-    Vr::BodyY,
-    Vr::BodyZ,
-    Vr::BodyVx,
-    Vr::BodyVy,
-    Vr::BodyVz,
-    Vr::TopFx,
-    Vr::TopFy,
-    Vr::TopFz,
-    Vr::TopTension,
-    Vr::TetherLength,
-    Vr::TetherMinTension,
-];
 
 /// The airship moving on a circle of radius `r` (m) at `w` (rad/s) in the x-z plane, starting
 /// at (0, 0, 3000 m) at t = 0: position, velocity and acceleration consistent with each other.
@@ -417,11 +44,6 @@ fn assert_rel(actual: f64, expected: f64, rel: f64, what: &str) {
         err <= rel,
         "{what}: {actual} vs expected {expected} (relative error {err:e} > {rel:e})"
     );
-}
-
-/// Bit patterns, for exact comparisons that also distinguish -0.0 and NaN payloads.
-fn bits(values: &[f64]) -> Vec<u64> {
-    values.iter().map(|x| x.to_bits()).collect()
 }
 
 /// Default total mass of tether and body, kg: 18 kg plus 0.03 kg per 5.5 m over 550 m.
@@ -519,7 +141,14 @@ fn instantiate_refusals() {
 
     let log = Log::default();
     let cb = log.callbacks();
-    let c = instantiate_raw(Some(c"a"), FMI2_COSIMULATION, Some(wrong), Some(&cb), false);
+    let c = instantiate_raw(
+        Some(c"a"),
+        FMI2_COSIMULATION,
+        Some(wrong),
+        RESOURCES,
+        Some(&cb),
+        false,
+    );
     assert!(c.is_null(), "a wrong GUID must be refused");
     let e = log.expect(0, FMI2_ERROR, &["GUID", wrong.to_str().unwrap()]);
     assert_eq!(e.category, "logStatusError");
@@ -527,24 +156,45 @@ fn instantiate_refusals() {
 
     let log = Log::default();
     let cb = log.callbacks();
-    let c = instantiate_raw(Some(c"b"), 0, Some(&guid), Some(&cb), false);
+    let c = instantiate_raw(Some(c"b"), 0, Some(&guid), RESOURCES, Some(&cb), false);
     assert!(c.is_null(), "Model Exchange must be refused");
     log.expect(0, FMI2_ERROR, &["fmuType", "Co-Simulation"]);
 
     let log = Log::default();
     let cb = log.callbacks();
-    let c = instantiate_raw(None, FMI2_COSIMULATION, Some(&guid), Some(&cb), false);
+    let c = instantiate_raw(
+        None,
+        FMI2_COSIMULATION,
+        Some(&guid),
+        RESOURCES,
+        Some(&cb),
+        false,
+    );
     assert!(c.is_null(), "a null instance name must be refused");
     log.expect(0, FMI2_ERROR, &["instanceName", "null"]);
 
     let log = Log::default();
     let cb = log.callbacks();
-    let c = instantiate_raw(Some(c"d"), FMI2_COSIMULATION, None, Some(&cb), false);
+    let c = instantiate_raw(
+        Some(c"d"),
+        FMI2_COSIMULATION,
+        None,
+        RESOURCES,
+        Some(&cb),
+        false,
+    );
     assert!(c.is_null(), "a null GUID must be refused");
     log.expect(0, FMI2_ERROR, &["fmuGUID", "null"]);
 
     // No callbacks: nothing to log to, but no crash.
-    let c = instantiate_raw(Some(c"e"), FMI2_COSIMULATION, Some(&guid), None, false);
+    let c = instantiate_raw(
+        Some(c"e"),
+        FMI2_COSIMULATION,
+        Some(&guid),
+        RESOURCES,
+        None,
+        false,
+    );
     assert!(c.is_null(), "null callbacks must be refused");
 
     // A callback structure without a logger is acceptable (the FMU just stays silent).
@@ -559,6 +209,7 @@ fn instantiate_refusals() {
         Some(c"f"),
         FMI2_COSIMULATION,
         Some(&guid),
+        RESOURCES,
         Some(&quiet),
         true,
     );
