@@ -1,5 +1,5 @@
 //! The measurements behind the validated envelope (issue 10; `MAX_MASS_RATIO` and
-//! `MAX_FREQUENCY` in `src/model/dynamic.rs`): `cargo run --release --example envelope_scan`.
+//! `MAX_FREQUENCY` in `src/model/dynamic/mod.rs`): `cargo run --release --example envelope_scan`.
 //!
 //! Each row is a rigid chain on the hover circle (5 m radius, 40 s period, at 3000 m) in a
 //! 5 m/s wind, 25 communication steps of 0.02 s at the default tolerance and integrator,

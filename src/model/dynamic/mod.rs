@@ -4,8 +4,9 @@
 //!
 //! A dynamic level is a [`NodeModel`]: the node dynamics (accelerations from the state), their
 //! linearization for implicit steps, and what the level does at a split or merge of the first
-//! segment. Everything else (the step loop, relative coordinates, events, outputs and their
-//! derivatives, serialization) is written once here for every such level.
+//! segment. Everything else is written once here for every such level: the step loop, events,
+//! outputs and their derivatives (this file), the step's right-hand side in coordinates
+//! relative to the attachment (`system.rs`) and serialization (`codec.rs`).
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -17,7 +18,15 @@ use crate::error::ModelError;
 use crate::integrator::{Linearized, Quadrand, Stats, System};
 use crate::params::Parameters;
 use crate::payout::{Event, Winch};
-use crate::physics::chain::{Attachment, ChainProperties, Vector, free_momentum, node};
+use crate::physics::chain::{Attachment, Vector, free_momentum, node};
+
+mod codec;
+mod node;
+mod system;
+
+pub use node::NodeModel;
+pub use system::REUSE_MAX_OMEGA_H;
+use system::{StepSystem, shift, velocity_scale};
 
 /// Largest body-to-node mass ratio (body.mass over the lightest free node) a dynamic level
 /// accepts. Measured (issue 10, `examples/envelope_scan.rs`: the hover circle in a 5 m/s wind,
@@ -36,145 +45,6 @@ pub const MAX_MASS_RATIO: f64 = 1e8;
 /// and are not bounded: its implicit steps use their exact linearization.)
 pub const MAX_FREQUENCY: f64 = 1e5;
 
-/// The node dynamics of one dynamic tether level, in `D` dimensions (2 planar, 3 spatial).
-///
-/// The state lives outside, as flat slices: positions (m) and velocities (m/s) of nodes 1..n,
-/// `D * n` numbers each; node 0 rides with the attachment. "Lengths" are the segments' own
-/// (unstretched) lengths, which payout changes at the first segment.
-pub trait NodeModel<const D: usize>: Clone + std::fmt::Debug + Send + 'static {
-    /// True when the level keeps its segment lengths exactly (a rigid chain): any mismatch
-    /// between the master's attachment position and the one the state was consistent with
-    /// then moves the whole chain with it. A compliant level absorbs only mismatches the
-    /// inputs' own change explains (see [`Engine`]), so that a real jump acts.
-    const RIGID: bool;
-
-    /// The level with segments of these lengths (m), its constants from the parameters.
-    fn build(params: &Parameters, lengths: Vec<f64>) -> Self;
-    /// Writes the initial state (`init.mode`) for the attachment `att` and wind (m/s).
-    fn initial_state(
-        &self,
-        params: &Parameters,
-        att: &Attachment<D>,
-        wind: &Vector<D>,
-        pos: &mut [f64],
-        vel: &mut [f64],
-    ) -> Result<(), ModelError>;
-    /// Number of segments n.
-    fn links(&self) -> usize;
-    /// Segment (unstretched) lengths, m.
-    fn lengths(&self) -> &[f64];
-    /// Deployed (unstretched) length, m.
-    fn total_length(&self) -> f64 {
-        self.lengths().iter().sum()
-    }
-    /// Node masses m_0..m_n, kg.
-    fn masses(&self) -> &[f64];
-    /// The physical constants in use.
-    fn properties(&self) -> &ChainProperties;
-    /// Changes the tunable constants (drag coefficients, constant density, damping).
-    fn set_tunables(&mut self, params: &Parameters);
-    /// Sets the first segment's length (m), its rate (m/s) and second derivative (m/s^2).
-    fn set_top(&mut self, length: f64, rate: f64, accel: f64);
-    /// The first segment's length rate, m/s.
-    fn top_rate(&self) -> f64;
-    /// The first segment's second length derivative, m/s^2.
-    fn top_accel(&self) -> f64;
-    /// Node accelerations (m/s^2, flat) into `acc`; tensions and forces kept for the outputs.
-    fn evaluate(
-        &mut self,
-        att: &Attachment<D>,
-        wind: &Vector<D>,
-        pos: &[f64],
-        vel: &[f64],
-        acc: &mut [f64],
-    );
-    /// The force on the attachment from the last evaluation, N.
-    fn top_force(&self, att: &Attachment<D>) -> Vector<D>;
-    /// The top force's change (N) for the state increments `dpos` (m) and `dvel` (m/s) of
-    /// the nodes, linearized with the last [`NodeModel::linearize`]; default 0 (the top
-    /// force is not integrated implicitly; see
-    /// [`crate::integrator::Linearized::quadrand_direction`]).
-    fn top_force_direction(&self, _dpos: &[f64], _dvel: &[f64]) -> Vector<D> {
-        Vector::<D>::zeros()
-    }
-    /// Smallest segment tension of the last evaluation, N.
-    fn min_tension(&self) -> f64;
-    /// Largest segment tension of the last evaluation, N.
-    fn max_tension(&self) -> f64;
-    /// Segments at zero tension in the last evaluation.
-    fn slack_segments(&self) -> u32;
-    /// The axial apparent mass at the attachment (kg) from the last evaluation: the mass an
-    /// axial attachment acceleration drives at once (0 for a compliant tether).
-    fn axial_apparent_mass(&mut self) -> f64;
-    /// Captures the linearization at the last evaluation (same arguments; `acc` its result).
-    fn linearize(
-        &mut self,
-        att: &Attachment<D>,
-        wind: &Vector<D>,
-        pos: &[f64],
-        vel: &[f64],
-        acc: &[f64],
-    );
-    /// Factors I - beta J (beta in s); false when singular.
-    fn factor(&mut self, beta: f64) -> bool;
-    /// Solves (I - beta J) x = b in place (position and velocity parts).
-    fn solve_linear(&mut self, pos: &mut [f64], vel: &mut [f64]);
-    /// Whether the last linearization may serve the implicit steps after the state it was
-    /// taken at (a W-method keeps its order for any J; see
-    /// [`crate::integrator::rosenbrock::MAX_JACOBIAN_AGE`]). The default, false, linearizes at
-    /// every step.
-    fn reuses_linearization(&self) -> bool {
-        false
-    }
-    /// Whether the factorization held is that of the held linearization at step scale
-    /// `beta` (s), bit for bit (default: never, so every trial step factors).
-    fn factored_for(&self, _beta: f64) -> bool {
-        false
-    }
-    /// Appends the held linearization to a serialized state, for a level that reuses it
-    /// (the default writes nothing).
-    fn encode_linearization(&self, _w: &mut ByteWriter) {}
-    /// Reads back what [`NodeModel::encode_linearization`] wrote.
-    fn decode_linearization(&mut self, _r: &mut ByteReader) -> Result<(), String> {
-        Ok(())
-    }
-    /// A version of what [`NodeModel::encode_linearization`] writes, for a level that can
-    /// tell: it changes whenever those bytes could, and only increases over the level's
-    /// lifetime (the default, None, has the bytes written again at every save).
-    fn linearization_version(&self) -> Option<u64> {
-        None
-    }
-    /// Largest step (s) the explicit integrator may take from the last evaluation.
-    fn max_step(&self) -> f64;
-    /// Bound on the highest transverse angular frequency at the last evaluation, rad/s (see
-    /// [`crate::physics::chain::transverse_frequency`]).
-    fn transverse_frequency(&self) -> f64;
-    /// [`NodeModel::max_step`] and [`NodeModel::transverse_frequency`] together (s, rad/s),
-    /// for a level that can share the pass over the chain.
-    fn step_bounds(&self) -> (f64, f64) {
-        (self.max_step(), self.transverse_frequency())
-    }
-    /// Moves the state onto the level's constraints (a rigid chain's lengths); returns the
-    /// relative error found before (0 for a level without constraints).
-    fn project(&mut self, att: &Attachment<D>, pos: &mut [f64], vel: &mut [f64]) -> f64;
-    /// Largest relative segment-length error against the constraints (0 without any).
-    fn length_error(&self, att: &Attachment<D>, pos: &[f64]) -> f64;
-    /// Splits the first segment at `top` (m, its own length) from the attachment; returns the
-    /// new flat positions and velocities.
-    fn split_top(
-        &mut self,
-        top: f64,
-        att: &Attachment<D>,
-        pos: &[f64],
-        vel: &[f64],
-    ) -> (Vec<f64>, Vec<f64>);
-    /// Merges the first two segments; returns the new flat positions and velocities.
-    fn merge_top(&mut self, pos: &[f64], vel: &[f64]) -> (Vec<f64>, Vec<f64>);
-    /// Mechanical energy of the free nodes (kinetic, gravitational, elastic) for the
-    /// attachment at `top` (m), J.
-    fn energy(&self, top: &Vector<D>, pos: &[f64], vel: &[f64]) -> f64;
-}
-
 /// Moves every node of a flat position vector by `delta` (m).
 fn translate<const D: usize>(pos: &mut [f64], delta: &Vector<D>) {
     if delta.iter().all(|&d| d == 0.0) {
@@ -185,6 +55,13 @@ fn translate<const D: usize>(pos: &mut [f64], delta: &Vector<D>) {
             *x += d;
         }
     }
+}
+
+/// Whether two vectors are the same bit for bit.
+fn same_bits<const D: usize>(a: &Vector<D>, b: &Vector<D>) -> bool {
+    a.iter()
+        .zip(b.iter())
+        .all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// The chain, its state and its stepper, for one dimension of motion.
@@ -379,267 +256,6 @@ impl<const D: usize> Anchor<D> {
             span,
             rate,
         })
-    }
-}
-
-/// The right-hand side of one communication step from `t0`, in coordinates relative to the
-/// attachment: the integrator's state is z = (r_i - r_0(t), v_i - v_0(t)).
-///
-/// In absolute coordinates the attachment's motion enters the dynamics through the stiff
-/// links, as an explicit time dependence that a Rosenbrock-W method (whose Jacobian has no
-/// time column) would feel as a stiff forcing; relative to the attachment it is only the
-/// uniform inertial load -a_0(t) (plus the slow drag and density terms). The Jacobian with
-/// respect to z is the same as with respect to the absolute state.
-struct StepSystem<'a, const D: usize, C: NodeModel<D>> {
-    chain: &'a mut C,
-    motion: Motion<D>,
-    t0: f64,
-    pos_scale: f64,
-    vel_scale: f64,
-    /// First-link length at `top_t0`, m, and its constant rate, m/s.
-    top_length: f64,
-    top_t0: f64,
-    top_rate: f64,
-    /// Scratch for the absolute state.
-    absolute: &'a mut Vec<f64>,
-    /// Work left in this communication step, segment evaluations.
-    work: &'a mut u64,
-    /// Length of the integration span, s (the longest step it can take).
-    span: f64,
-    /// The fastest transverse mode (rad/s) at the integration's first point when its slope
-    /// was handed in (the chain's last evaluation is then elsewhere); cleared by the first
-    /// evaluation.
-    point_omega: Option<f64>,
-    /// The top force at the last evaluation, N, in 3-D (the quadrand the integrators
-    /// integrate into the impulse on the airship).
-    top: Quadrand,
-    /// The weight of the tether and the body at the stretch's start, N: the top force's
-    /// error scale where the force itself is smaller.
-    weight: f64,
-}
-
-/// Largest omega_max h (the fastest transverse mode at the current point times the span
-/// being integrated) at which an implicit step may keep a linearization from earlier points.
-/// Beyond it a held Jacobian misplaces the stiffest modes by more than the W-method's
-/// damping covers. On the paper's hover at 0.1 s steps (omega h = 0.71 per 10 segments) a
-/// held one was as accurate as a fresh one at 1600 segments (omega h ~ 114: body 2.007e-4 m
-/// against 2.003e-4 m from the converged run, at 0.77x the CPU), took no more steps at 6400
-/// (~450) over 30 s, and let fast modes grow at 12 800 (~900: 351 rejections and 20x the
-/// steps in 30 s, none with a fresh one); a third of the largest case seen to work leaves a
-/// margin.
-pub const REUSE_MAX_OMEGA_H: f64 = 150.0;
-
-/// Whether two vectors are the same bit for bit.
-fn same_bits<const D: usize>(a: &Vector<D>, b: &Vector<D>) -> bool {
-    a.iter()
-        .zip(b.iter())
-        .all(|(x, y)| x.to_bits() == y.to_bits())
-}
-
-/// Adds (sign 1) or removes (sign -1) the attachment's position and velocity from a flat
-/// state (positions then velocities) in place.
-fn shift<const D: usize>(y: &mut [f64], att: &Attachment<D>, sign: f64) {
-    let m = y.len() / 2;
-    let (pos, vel) = y.split_at_mut(m);
-    let (dp, dv) = (att.position * sign, att.velocity * sign);
-    add_each::<D>(pos, &dp);
-    add_each::<D>(vel, &dv);
-}
-
-/// Adds `d` to each D-vector of a flat slice.
-fn add_each<const D: usize>(flat: &mut [f64], d: &Vector<D>) {
-    for chunk in flat.chunks_exact_mut(D) {
-        for (x, dc) in chunk.iter_mut().zip(d.iter()) {
-            *x += dc;
-        }
-    }
-}
-
-/// `out` = `z` with the attachment's position and velocity added (the absolute state of a
-/// relative one), in one pass.
-fn shifted<const D: usize>(out: &mut [f64], z: &[f64], att: &Attachment<D>) {
-    let m = z.len() / 2;
-    let (out_p, out_v) = out.split_at_mut(m);
-    let (z_p, z_v) = z.split_at(m);
-    for (part_out, part_z, d) in [(out_p, z_p, &att.position), (out_v, z_v, &att.velocity)] {
-        for (o, zc) in part_out.chunks_exact_mut(D).zip(part_z.chunks_exact(D)) {
-            for ((x, zx), dc) in o.iter_mut().zip(zc).zip(d.iter()) {
-                *x = zx + dc;
-            }
-        }
-    }
-}
-
-/// The velocity error (m/s) the integrators allow per node at tolerance 1 on a tether of
-/// `length` m: its free-fall speed sqrt(g L), at least 1 m/s.
-fn velocity_scale(gravity: f64, length: f64) -> f64 {
-    (gravity * length).sqrt().max(1.0)
-}
-
-impl<const D: usize, C: NodeModel<D>> StepSystem<'_, D, C> {
-    /// Puts the first link at its length at time `t` and returns the attachment there.
-    fn at(&mut self, t: f64) -> Attachment<D> {
-        let l1 = self.top_length + self.top_rate * (t - self.top_t0);
-        self.chain.set_top(l1, self.top_rate, 0.0);
-        self.motion.attachment(t - self.t0)
-    }
-
-    /// The attachment at `t` with the absolute state of `z` in `self.absolute`.
-    fn absolute(&mut self, t: f64, z: &[f64]) -> Attachment<D> {
-        let att = self.at(t);
-        self.absolute.resize(z.len(), 0.0);
-        shifted(self.absolute, z, &att);
-        att
-    }
-}
-
-impl<const D: usize, C: NodeModel<D>> System for StepSystem<'_, D, C> {
-    fn dim(&self) -> usize {
-        2 * D * self.chain.links()
-    }
-    fn rhs(&mut self, t: f64, z: &[f64], dz: &mut [f64]) {
-        self.point_omega = None;
-        let m = D * self.chain.links();
-        let att = self.absolute(t, z);
-        let wind = self.motion.wind(t - self.t0);
-        let (pos, vel) = self.absolute.split_at(m);
-        let (dpos, dvel) = dz.split_at_mut(m);
-        dpos.copy_from_slice(&z[m..]);
-        self.chain.evaluate(&att, &wind, pos, vel, dvel);
-        for chunk in dvel.chunks_exact_mut(D) {
-            for (x, a) in chunk.iter_mut().zip(att.acceleration.iter()) {
-                *x -= a;
-            }
-        }
-        self.top = lift(&self.chain.top_force(&att)).into();
-    }
-    fn quadrand(&self) -> Quadrand {
-        self.top
-    }
-    fn quadrand_error(&mut self, t: f64, z: &[f64], e: &[f64], tol: f64) -> (f64, u64) {
-        let m = D * self.chain.links();
-        let att = self.absolute(t, z);
-        let wind = self.motion.wind(t - self.t0);
-        // The state in the scratch's first 2m numbers, the accelerations after them.
-        self.absolute.resize(3 * m, 0.0);
-        let mut forces = [Vector::<D>::zeros(); 2];
-        for (k, force) in forces.iter_mut().enumerate() {
-            let (state, acc) = self.absolute.split_at_mut(2 * m);
-            if k == 1 {
-                // The embedded solution.
-                state.iter_mut().zip(e).for_each(|(x, ex)| *x -= ex);
-            }
-            let (pos, vel) = state.split_at(m);
-            self.chain.evaluate(&att, &wind, pos, vel, acc);
-            *force = self.chain.top_force(&att);
-        }
-        self.absolute.truncate(2 * m);
-        let scale = forces[0].norm().max(self.weight);
-        if scale == 0.0 {
-            return (0.0, 2);
-        }
-        ((forces[0] - forces[1]).norm() / (tol * scale), 2)
-    }
-    /// The elastic level's step impulse is under error control, floored at the tether's and
-    /// the body's weight (N), and its sampled top force is checked at the span's end only:
-    /// checking every inner step's force made it 13-20x dearer where the master sets no
-    /// input derivatives (each input jump starts a stiff transient of the stretch, which
-    /// the embedded solution does not damp), while the impulse, integrated with the force's
-    /// row of J ([`NodeModel::top_force_direction`]), takes such a transient in as the
-    /// state does. The rigid level keeps the check at every step and no impulse control:
-    /// its mean force is as close to a tight reference without it (the property run of
-    /// tests/envelope.rs, 3 doSteps beyond 100 tolerances of 1182 either way), and the
-    /// control made its tow at 1e-6 three times dearer.
-    fn integral_floor(&self) -> Option<f64> {
-        (!C::RIGID).then_some(self.weight)
-    }
-    fn project(&mut self, t: f64, z: &mut [f64]) {
-        let m = D * self.chain.links();
-        let att = self.absolute(t, z);
-        let (pos, vel) = self.absolute.split_at_mut(m);
-        self.chain.project(&att, pos, vel);
-        z.copy_from_slice(self.absolute);
-        shift(z, &att, -1.0);
-    }
-    fn max_step(&self) -> f64 {
-        self.chain.max_step()
-    }
-    fn charge(&mut self, evaluations: u64) -> bool {
-        let cost = evaluations.saturating_mul(self.chain.links() as u64);
-        let ok = cost <= *self.work;
-        *self.work = self.work.saturating_sub(cost);
-        ok
-    }
-    fn scale(&self, s: &mut [f64]) {
-        let m = D * self.chain.links();
-        s[..m].iter_mut().for_each(|x| *x = self.pos_scale);
-        s[m..].iter_mut().for_each(|x| *x = self.vel_scale);
-    }
-}
-
-impl<const D: usize, C: NodeModel<D>> Linearized for StepSystem<'_, D, C> {
-    fn linearize(&mut self, t: f64, _z: &[f64], dz: &[f64]) {
-        let m = D * self.chain.links();
-        // Called right after rhs(t, z) (the trait's contract), which left z's absolute state
-        // in the scratch and the chain's evaluation there; the accelerations go after it.
-        debug_assert_eq!(self.absolute.len(), 2 * m);
-        let att = self.at(t);
-        let wind = self.motion.wind(t - self.t0);
-        self.absolute.extend_from_slice(&dz[m..]);
-        for chunk in self.absolute[2 * m..].chunks_exact_mut(D) {
-            for (x, a) in chunk.iter_mut().zip(att.acceleration.iter()) {
-                *x += a;
-            }
-        }
-        let (pos, rest) = self.absolute.split_at(m);
-        let (vel, acc) = rest.split_at(m);
-        self.chain.linearize(&att, &wind, pos, vel, acc);
-    }
-    fn factor(&mut self, beta: f64) -> bool {
-        self.chain.factor(beta)
-    }
-    fn solve(&mut self, x: &mut [f64]) {
-        let m = D * self.chain.links();
-        let (pos, vel) = x.split_at_mut(m);
-        self.chain.solve_linear(pos, vel);
-    }
-    fn quadrand_direction(&self, u: &[f64]) -> Quadrand {
-        let m = D * self.chain.links();
-        let (pos, vel) = u.split_at(m);
-        lift(&self.chain.top_force_direction(pos, vel)).into()
-    }
-    /// The level allows it and the fastest mode is within [`REUSE_MAX_OMEGA_H`] over the
-    /// span (from the evaluation at the current point, which the integrator made just before).
-    fn reuses_linearization(&self) -> bool {
-        // The level's flags first: the frequency is a pass over the chain.
-        self.chain.reuses_linearization() && {
-            let omega = self
-                .point_omega
-                .unwrap_or_else(|| self.chain.transverse_frequency());
-            omega * self.span <= REUSE_MAX_OMEGA_H
-        }
-    }
-    fn factored_for(&self, beta: f64) -> bool {
-        self.chain.factored_for(beta)
-    }
-    /// A compliant level paying out or reeling in: the first segment's unstretched length
-    /// l0(t) changes within the step, which drives its stiff spring directly (EA l l0' / l0^2
-    /// on a node of a few grams); without that time column in J the W-method's steps shrink
-    /// to the spring's time scale (27 000 evaluations per simulated second at 2 m/s). A
-    /// forward difference over 1e-7 s (the dependence is smooth in t) gives it. The rigid
-    /// level (its length is a constraint, restored by projection) and a still winch need none.
-    fn time_derivative(&mut self, t: f64, z: &[f64], dz: &[f64], ft: &mut [f64]) -> bool {
-        if C::RIGID || self.top_rate == 0.0 {
-            return false;
-        }
-        let dt = (t + 1e-7 * (1.0 + (t - self.t0).abs())) - t;
-        self.rhs(t + dt, z, ft);
-        for (a, b) in ft.iter_mut().zip(dz) {
-            *a = (*a - b) / dt;
-        }
-        // Leave the chain's first segment where the state's time has it.
-        self.at(t);
-        true
     }
 }
 
@@ -1127,121 +743,6 @@ impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
                 }
             }
         }
-    }
-}
-
-impl<const D: usize, C: NodeModel<D>> Engine<D, C> {
-    /// The state as a serialized FMU state holds it: [`Engine::encode_head`], then the held
-    /// linearization (last, so that a [`Backup`] can keep it while it does not change).
-    fn encode(&self, w: &mut ByteWriter) {
-        self.encode_head(w);
-        self.chain.encode_linearization(w);
-    }
-
-    /// Everything [`Engine::encode`] writes but the held linearization.
-    fn encode_head(&self, w: &mut ByteWriter) {
-        w.f64s(self.chain.lengths());
-        w.f64(self.chain.top_rate());
-        w.f64(self.chain.top_accel());
-        w.f64s(&self.y);
-        w.f64(self.drift);
-        self.anchor.encode(w);
-        self.stepper.encode(w);
-        w.bool(self.end.held);
-        if self.end.held {
-            let e = &self.end;
-            for v in [e.att.position, e.att.velocity, e.att.acceleration, e.wind] {
-                v.iter().for_each(|&x| w.f64(x));
-            }
-            w.f64(e.max_step);
-            w.f64(e.omega);
-            e.quadrand.iter().for_each(|&x| w.f64(x));
-            w.f64_block(&self.end_slope);
-        }
-        self.mean_force.iter().for_each(|&x| w.f64(x));
-    }
-
-    fn decode(params: &Parameters, r: &mut ByteReader) -> Result<Self, String> {
-        let lengths = r.f64s()?;
-        if lengths.is_empty() || lengths.iter().any(|l| !(l.is_finite() && *l > 0.0)) {
-            return Err("link lengths must be positive and finite".into());
-        }
-        let (rate, accel) = (r.f64()?, r.f64()?);
-        let y = r.f64s()?;
-        let n = lengths.len();
-        if y.len() != 2 * D * n {
-            return Err(format!(
-                "state vector of {} numbers does not fit {n} links in {D} dimensions",
-                y.len()
-            ));
-        }
-        if y.iter().any(|v| !v.is_finite()) {
-            return Err("the node positions and velocities must be finite".into());
-        }
-        let mut chain = C::build(params, lengths);
-        chain.set_top(chain.lengths()[0], rate, accel);
-        let drift = r.f64()?;
-        let anchor = Anchor::decode(r)?;
-        let stepper = Stepper::decode(params, r)?;
-        let mut end_slope = vec![0.0; 2 * D * n];
-        let end = if !r.bool()? {
-            EndPoint::none()
-        } else {
-            let mut v = [Vector::<D>::zeros(); 4];
-            for x in v.iter_mut().flat_map(|v| v.iter_mut()) {
-                *x = r.f64()?;
-            }
-            let (max_step, omega) = (r.f64()?, r.f64()?);
-            let mut quadrand = [0.0; 3];
-            for x in quadrand.iter_mut() {
-                *x = r.f64()?;
-            }
-            for x in end_slope.iter_mut() {
-                *x = r.f64()?;
-            }
-            let finite = v.iter().all(|v| v.iter().all(|x| x.is_finite()))
-                && quadrand.iter().all(|x| x.is_finite())
-                && end_slope.iter().all(|x| x.is_finite());
-            if !(finite && max_step > 0.0 && omega.is_finite() && omega >= 0.0) {
-                return Err("the end-of-step evaluation must be finite".into());
-            }
-            EndPoint {
-                held: true,
-                att: Attachment {
-                    position: v[0],
-                    velocity: v[1],
-                    acceleration: v[2],
-                },
-                wind: v[3],
-                max_step,
-                omega,
-                quadrand,
-                outputs: Outputs::default(),
-                has_outputs: false,
-            }
-        };
-        let mut mean_force = Vector3::zeros();
-        for x in mean_force.iter_mut() {
-            *x = r.f64()?;
-        }
-        if !mean_force.iter().all(|x| x.is_finite()) {
-            return Err("the mean top force must be finite".into());
-        }
-        chain.decode_linearization(r)?;
-        Ok(Engine {
-            chain,
-            scratch: y.clone(),
-            absolute: y.clone(),
-            acc: vec![0.0; D * n],
-            y,
-            stepper,
-            drift,
-            anchor,
-            work: u64::MAX,
-            end,
-            end_slope,
-            mean_force,
-        })
     }
 }
 
