@@ -595,7 +595,10 @@ def main():
                     inputs=(lambda f: (lambda t: dict(zip(AIRSHIP + WIND, f(t)[0]))))(sc["inputs"]),
                     description=sc["title"], cpu_per_s=per_s(r, "cpu"),
                     grid=[csv_row(g) for g in by[s] if g["kind"] == "grid"])
-            got = peer.run(reference=refs_out, quick=quick) or {}
+            # The loop's FMI/Python overhead measured in this run (io is the options run's),
+            # for the peer's ratio against the FMU alone.
+            loop = overhead(dict(by=by, io=io if "hover" in scenes else None))
+            got = peer.run(reference=refs_out, quick=quick, overhead=loop) or {}
             peer_note = str(got.pop("_notes", "")) if isinstance(got, dict) else ""
             peer_title = str(got.pop("_title", "")) if isinstance(got, dict) else ""
             peer_rows = dict(got)

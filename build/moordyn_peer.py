@@ -454,10 +454,13 @@ def _window(stop, quick):
 
 # ---- the run -----------------------------------------------------------------------------
 
-def run(reference=None, quick=False):
+def run(reference=None, quick=False, overhead=None):
     """Runs the MoorDyn peer and the FMU side by side; returns {row label: {column: value}}
     with "_title" and "_notes" entries (build/bench.py's peer hook). The detailed results
-    (errors, costs, probes, the input file, the window's trajectories) are left in LAST."""
+    (errors, costs, probes, the input file, the window's trajectories) are left in LAST.
+    `overhead`: the CPU s per simulated s of the FMU's master loop without fmi2DoStep, as the
+    caller measured it in the same run (build/bench.py's); with it the notes also give the
+    ratio against the FMU alone (its share of the loop)."""
     import moordyn  # noqa: F401  (fail early if it is missing)
     try:
         from importlib.metadata import version
@@ -473,7 +476,8 @@ def run(reference=None, quick=False):
     from tetherfmu import FMU_PATH
     FMU["path"] = os.path.join(work, "Tether.fmu")
     shutil.copyfile(FMU_PATH, FMU["path"])
-    D = dict(stop=stop, window=(float(win[0]), float(win[-1])), moordyn_version=md_version)
+    D = dict(stop=stop, window=(float(win[0]), float(win[-1])), moordyn_version=md_version,
+             overhead=overhead)
     log = []
 
     def say(msg):
@@ -789,6 +793,14 @@ def notes(D):
             f"{_len(e['main_conv']['body'])}): cheapest FMU point {D['eq_self'][0]} segments, "
             f"tolerance {D['eq_self'][1]:g}, {1e3 * c['fmu_eq_self']:.2f} ms/s: MoorDyn costs "
             f"{r['equal_accuracy_vs_own_converged']:.0f}x as much.")
+        o = D.get("overhead")
+        if o is not None and np.isfinite(o) and 0.0 < o < c["fmu_eq_self"]:
+            lines.append(
+                f"- The same against the FMU alone (its share of the loop: the loop's FMI/Python "
+                f"overhead, {1e3 * o:.3f} ms/s measured in this run, subtracted from "
+                f"{1e3 * c['fmu_eq_self']:.2f}): MoorDyn costs "
+                f"{c['moordyn'] / (c['fmu_eq_self'] - o):.0f}x as much (MoorDyn's own figure "
+                f"keeps its Python Step calls, 50 per simulated s).")
     else:
         lines.append(f"- Equal numerical accuracy: no FMU point in the sweep reaches MoorDyn's "
                      f"{_len(e['main_conv']['body'])}.")
