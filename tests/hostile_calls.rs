@@ -22,7 +22,7 @@ fn do_step_before_initialization() {
         let fmu = at_stage(&log, stage);
         let before = log.len();
         let s = fmu.step(0.0, 0.1);
-        refused(&fmu, before, s, "fmi2DoStep", &["illegal call sequence"]);
+        refused_out_of_order(&fmu, before, s, "fmi2DoStep");
     }
 }
 
@@ -67,13 +67,7 @@ fn setup_experiment_after_initialization() {
         let fmu = at_stage(&log, stage);
         let before = log.len();
         let s = fmu.setup(0.0);
-        refused(
-            &fmu,
-            before,
-            s,
-            "fmi2SetupExperiment",
-            &["illegal call sequence"],
-        );
+        refused_out_of_order(&fmu, before, s, "fmi2SetupExperiment");
     }
 }
 
@@ -99,7 +93,7 @@ fn terminate_before_initialization_is_done() {
         let fmu = at_stage(&log, stage);
         let before = log.len();
         let s = fmu.terminate();
-        refused(&fmu, before, s, "fmi2Terminate", &["illegal call sequence"]);
+        refused_out_of_order(&fmu, before, s, "fmi2Terminate");
     }
 }
 
@@ -156,13 +150,7 @@ fn output_derivatives_in_initialization_mode() {
     let mut x = 0.0;
     // SAFETY: live instance, one-element arrays.
     let s = unsafe { fmi2GetRealOutputDerivatives(fmu.c, &vr(Vr::TopFz), 1, &1, &mut x) };
-    refused(
-        &fmu,
-        before,
-        s,
-        "fmi2GetRealOutputDerivatives",
-        &["illegal call sequence"],
-    );
+    refused_out_of_order(&fmu, before, s, "fmi2GetRealOutputDerivatives");
 }
 
 /// Every Real output answers fmi2GetRealOutputDerivatives after a step (the mean top force,
@@ -193,13 +181,13 @@ fn do_step_and_set_after_terminate() {
     let fmu = at_stage(&log, Stage::Terminated);
     let before = log.len();
     let s = fmu.step(0.1, 0.1);
-    refused(&fmu, before, s, "fmi2DoStep", &["illegal call sequence"]);
+    refused_out_of_order(&fmu, before, s, "fmi2DoStep");
 
     let log = Log::default();
     let fmu = at_stage(&log, Stage::Terminated);
     let before = log.len();
     let s = fmu.set_real(&[(Vr::WindVx, 1.0)]);
-    refused(&fmu, before, s, "fmi2SetReal", &["illegal call sequence"]);
+    refused_out_of_order(&fmu, before, s, "fmi2SetReal");
     // Reading is still allowed after fmi2Terminate.
     let log = Log::default();
     let fmu = at_stage(&log, Stage::Terminated);
@@ -219,13 +207,7 @@ fn cancel_step_is_never_legal() {
         let before = log.len();
         // SAFETY: live instance.
         let s = unsafe { fmi2CancelStep(fmu.c) };
-        refused(
-            &fmu,
-            before,
-            s,
-            "fmi2CancelStep",
-            &["illegal call sequence"],
-        );
+        refused_out_of_order(&fmu, before, s, "fmi2CancelStep");
     }
 }
 

@@ -52,6 +52,12 @@ pub fn check_refusal(
     e
 }
 
+/// [`refused`] for a call the standard's state machine does not allow where it was made.
+#[track_caller]
+pub fn refused_out_of_order(fmu: &Fmu, before: usize, status: fmi2Status, function: &str) {
+    refused(fmu, before, status, function, &["illegal call sequence"]);
+}
+
 /// [`check_refusal`], then the Error state and the recovery by fmi2Reset.
 #[track_caller]
 pub fn refused(fmu: &Fmu, before: usize, status: fmi2Status, function: &str, parts: &[&str]) {
