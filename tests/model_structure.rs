@@ -7,7 +7,7 @@
 use nalgebra::Vector3;
 use tether::params::{Parameters, TetherLevel};
 use tether::simulation::{Inputs, Simulation};
-use tether::variables::{Causality, Type, VARIABLES, Vr, output_value};
+use tether::variables::{Causality, Type, VARIABLES, Variability, Vr, output_value};
 
 fn slot(i: &mut Inputs, v: Vr) -> &mut f64 {
     match v {
@@ -106,6 +106,185 @@ fn declared_dependencies_are_the_observed_ones() {
                 "{} is declared to depend on {}, which no level shows",
                 out.name,
                 inp.info().name
+            );
+        }
+    }
+}
+
+mod common;
+
+/// (output, tunable parameter) pairs seen to act at once at one level, through the C entry
+/// points: a tunable set at a communication point, every Real output read before and after
+/// (and again after the value is set back, which must give the first reading bit for bit).
+fn observed_tunables(level: i32) -> Vec<(Vr, Vr)> {
+    use common::fmi::*;
+    let log = Log::default();
+    let fmu = Fmu::new(&log, "tunables", false);
+    // A constant atmosphere, so that env.air_density acts (with ISA it is not used).
+    let choices = [
+        (Vr::ModelTether, level),
+        (Vr::TetherSegments, 12),
+        (Vr::EnvAtmosphere, 1),
+    ];
+    assert_eq!(fmu.set_integer(&choices), FMI2_OK);
+    assert_eq!(fmu.setup(0.0), FMI2_OK);
+    assert_eq!(fmu.enter_init(), FMI2_OK);
+    let motion = [
+        (Vr::AirshipZ, 3000.0),
+        (Vr::AirshipVx, 4.0),
+        (Vr::AirshipVy, 1.0),
+        (Vr::AirshipVz, 0.5),
+        (Vr::WindVx, 6.0),
+        (Vr::WindVy, -2.0),
+        (Vr::WinchRate, 0.8),
+    ];
+    assert_eq!(fmu.set_real(&motion), FMI2_OK);
+    assert_eq!(fmu.exit_init(), FMI2_OK, "log:\n{}", log.dump());
+    for k in 0..5 {
+        assert_eq!(
+            fmu.step(k as f64 * 0.1, 0.1),
+            FMI2_OK,
+            "log:\n{}",
+            log.dump()
+        );
+    }
+    let outputs: Vec<Vr> = VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Output && v.ty == Type::Real)
+        .map(|v| v.vr)
+        .collect();
+    let base = fmu.reals(&outputs);
+    let mut seen = Vec::new();
+    let tunables = VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter && v.variability == Variability::Tunable);
+    for par in tunables {
+        let after = match par.ty {
+            Type::Real => {
+                let x = fmu.real(par.vr);
+                // 1 % up: far above round-off, inside every level's regime.
+                assert_eq!(fmu.set_real(&[(par.vr, x * 1.01)]), FMI2_OK, "{}", par.name);
+                let after = fmu.reals(&outputs);
+                assert_eq!(fmu.set_real(&[(par.vr, x)]), FMI2_OK);
+                after
+            }
+            Type::Integer => {
+                let x = fmu.integer(par.vr);
+                assert_eq!(fmu.set_integer(&[(par.vr, 2 * x)]), FMI2_OK, "{}", par.name);
+                let after = fmu.reals(&outputs);
+                assert_eq!(fmu.set_integer(&[(par.vr, x)]), FMI2_OK);
+                after
+            }
+            other => panic!("{}: a tunable {other:?} is not covered", par.name),
+        };
+        assert_eq!(
+            bits(&fmu.reals(&outputs)),
+            bits(&base),
+            "level {level}: {} set back does not give the outputs back",
+            par.name
+        );
+        for ((out, a), b) in outputs.iter().zip(&base).zip(&after) {
+            if (a - b).abs() > 1e-12 * a.abs().max(1.0) {
+                seen.push((*out, par.vr));
+            }
+        }
+    }
+    seen
+}
+
+/// The tunable parameters that act on an output at the instant they are set, and on which
+/// outputs (README, "Co-simulation behaviour"). Drag and density load every node at once: the
+/// rigid chain's tensions follow from its accelerations and the quasi-static shape is solved
+/// again (its body moves too); the elastic level's tensions are its segments' stretch, so the
+/// drag reaches its top force at once only through node 0's half segment (the body's drag not
+/// at all), while its damping (BA times the stretch rate) acts on every tension. The work
+/// budgets and the mean force (the last step's) move nothing. Observed per level (the test
+/// prints them with --nocapture): rigid, the forces on the four load parameters; elastic, the
+/// top force on cd_normal, cd_tangential and the density, every force on the damping;
+/// quasi-static, forces and body on the four.
+const MOVED_BY_TUNABLES: &[(Vr, &[Vr])] = &[
+    (Vr::TetherCdNormal, &FORCES_AND_BODY),
+    (Vr::TetherCdTangential, &FORCES_AND_BODY),
+    (Vr::BodyCdArea, &FORCES_AND_BODY),
+    (Vr::EnvAirDensity, &FORCES_AND_BODY),
+    (Vr::TetherAxialDamping, &FORCES),
+];
+const FORCES: [Vr; 6] = [
+    Vr::TopFx,
+    Vr::TopFy,
+    Vr::TopFz,
+    Vr::TopTension,
+    Vr::TetherMinTension,
+    Vr::TetherMaxTension,
+];
+const FORCES_AND_BODY: [Vr; 12] = [
+    Vr::TopFx,
+    Vr::TopFy,
+    Vr::TopFz,
+    Vr::TopTension,
+    Vr::TetherMinTension,
+    Vr::TetherMaxTension,
+    Vr::BodyX,
+    Vr::BodyY,
+    Vr::BodyZ,
+    Vr::BodyVx,
+    Vr::BodyVy,
+    Vr::BodyVz,
+];
+
+/// Issue 10 (ModelStructure from the physics, the tunable parameters' half): FMI 2.0 lets an
+/// output's `dependencies` name only inputs (its knowns at a communication point are the
+/// inputs, the states and time), so the model description declares no parameter; what a
+/// tunable does at once is documented instead, and this checks the documentation both ways
+/// at every level, through the C entry points: every observed pair documented, every
+/// documented pair observed at some level.
+#[test]
+fn tunable_parameters_act_at_once_where_documented() {
+    for v in VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+    {
+        for d in v.depends_on {
+            assert_eq!(
+                d.info().causality,
+                Causality::Input,
+                "{} declares a dependency on {}, which is not an input",
+                v.name,
+                d.info().name
+            );
+        }
+    }
+    let documented = |out: Vr, par: Vr| {
+        MOVED_BY_TUNABLES
+            .iter()
+            .any(|(p, outs)| *p == par && outs.contains(&out))
+    };
+    let mut union = Vec::new();
+    for level in 1..=3 {
+        let seen = observed_tunables(level);
+        println!(
+            "level {level}: {:?}",
+            seen.iter()
+                .map(|(o, p)| format!("{} <- {}", o.info().name, p.info().name))
+                .collect::<Vec<_>>()
+        );
+        for (out, par) in seen {
+            assert!(
+                documented(out, par),
+                "level {level}: {} changes at once when {} is set, which is not documented",
+                out.info().name,
+                par.info().name
+            );
+            union.push((out, par));
+        }
+    }
+    for (par, outs) in MOVED_BY_TUNABLES {
+        for out in *outs {
+            assert!(
+                union.contains(&(*out, *par)),
+                "{} is documented to move {} at once, which no level shows",
+                par.info().name,
+                out.info().name
             );
         }
     }
