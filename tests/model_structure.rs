@@ -207,16 +207,9 @@ const MOVED_BY_TUNABLES: &[(Vr, &[Vr])] = &[
     (Vr::TetherCdTangential, &FORCES_AND_BODY),
     (Vr::BodyCdArea, &FORCES_AND_BODY),
     (Vr::EnvAirDensity, &FORCES_AND_BODY),
-    (Vr::TetherAxialDamping, &FORCES),
+    (Vr::TetherAxialDamping, FORCES),
 ];
-const FORCES: [Vr; 6] = [
-    Vr::TopFx,
-    Vr::TopFy,
-    Vr::TopFz,
-    Vr::TopTension,
-    Vr::TetherMinTension,
-    Vr::TetherMaxTension,
-];
+/// The forces, then the body outputs.
 const FORCES_AND_BODY: [Vr; 12] = [
     Vr::TopFx,
     Vr::TopFy,
@@ -231,6 +224,8 @@ const FORCES_AND_BODY: [Vr; 12] = [
     Vr::BodyVy,
     Vr::BodyVz,
 ];
+/// The forces alone.
+const FORCES: &[Vr] = FORCES_AND_BODY.split_at(6).0;
 
 /// Issue 10 (ModelStructure from the physics, the tunable parameters' half): FMI 2.0 lets an
 /// output's `dependencies` name only inputs (its knowns at a communication point are the
